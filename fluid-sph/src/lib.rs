@@ -1,1 +1,38 @@
-//! placeholder
+//! Weakly compressible δ+-SPH fluid for the Turek–Hron benchmark.
+//!
+//! * [`wendland_c2`] kernel behind the [`kernel::Kernel`] trait;
+//! * [`cell_list`]: dense cell list of cell size 2h, counting sort, particles sorted by cell;
+//! * [`delta_plus_sph`]: the pair sums (momentum, continuity) in gather form with rayon, built
+//!   from [`tensile_instability_control`], [`morris_viscosity`], [`density_diffusion`],
+//!   [`particle_shifting`] and [`dummy_walls`];
+//! * [`solver::FluidSolver`]: kick–drift–kick integration, open-boundary buffers, body forces,
+//!   blow-up checks; [`coupling`]: driven bodies, window forces, checkpoint/restore;
+//! * [`scene`]: initial particles for channels, cylinder and plate; [`geometry`]: shapes and
+//!   the parabolic inflow.
+//!
+//! Every numerical knob is in [`params::FluidParams`].
+
+pub mod cell_list;
+pub mod coupling;
+pub mod delta_plus_sph;
+pub mod density_diffusion;
+pub mod dummy_walls;
+mod error;
+pub mod geometry;
+pub mod kernel;
+pub mod morris_viscosity;
+pub mod params;
+pub mod particle_shifting;
+pub mod scene;
+pub mod solver;
+pub mod tensile_instability_control;
+pub mod time_step;
+pub mod wendland_c2;
+
+pub use error::SphError;
+pub use geometry::{BodyMotion, ChannelEnds, ChannelGeometry, Cylinder, ParabolicInflow, Plate};
+pub use kernel::Kernel;
+pub use params::FluidParams;
+pub use scene::Scene;
+pub use solver::FluidSolver;
+pub use wendland_c2::WendlandC2;

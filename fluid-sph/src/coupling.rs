@@ -1,0 +1,245 @@
+//! Driven bodies for partitioned coupling (DESIGN §4–5): the boundary particles of a body are
+//! moved from outside, the fluid advances a coupling window in its own steps with the body
+//! kinematics interpolated linearly in time between the window's start and end states, and
+//! returns window-averaged forces per particle, F̄_p = (1/Δt_w) ∫ F_p dt. The whole fluid state
+//! can be checkpointed and restored in memory for implicit sub-iterations.
+
+use crate::SphError;
+use crate::geometry::BodyMotion;
+use crate::kernel::Kernel;
+use crate::solver::{Accumulator, FluidSolver, FluidState};
+
+/// A boundary particle of a driven body in material (reference) coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterfacePoint {
+    /// Material position X [m].
+    pub x: [f64; 2],
+    /// Volume (area per unit depth) [m²].
+    pub volume: f64,
+}
+
+/// Positions, velocities and accelerations of a driven body's particles, in the order of
+/// [`FluidSolver::interface_points`].
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct BodyKinematics {
+    /// Positions x [m].
+    pub pos: Vec<[f64; 2]>,
+    /// Velocities [m/s].
+    pub vel: Vec<[f64; 2]>,
+    /// Accelerations [m/s²].
+    pub acc: Vec<[f64; 2]>,
+}
+
+/// Window-averaged fluid forces on a driven body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowForces {
+    /// Per particle, interface-point order [N/m].
+    pub per_particle: Vec<[f64; 2]>,
+    /// Their sum [N/m].
+    pub total: [f64; 2],
+    /// Fluid steps taken in the window.
+    pub steps: u64,
+}
+
+#[derive(Clone, Debug)]
+struct Window {
+    t0: f64,
+    t1: f64,
+    start: BodyKinematics,
+    end: BodyKinematics,
+}
+
+/// Kinematics windows of the driven bodies.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct DrivenBodies {
+    windows: Vec<Option<Window>>,
+}
+
+impl DrivenBodies {
+    pub(crate) fn new(n_bodies: usize) -> Self {
+        Self {
+            windows: vec![None; n_bodies],
+        }
+    }
+
+    /// Set the boundary particles of every driven body to its kinematics at time `t`.
+    /// Returns whether anything moved.
+    pub(crate) fn apply(
+        &self,
+        st: &mut FluidState,
+        ranges: &[std::ops::Range<usize>],
+        t: f64,
+    ) -> bool {
+        if self.windows.iter().all(|w| w.is_none()) {
+            return false;
+        }
+        for k in 0..st.wall_pos.len() {
+            let b = st.wall_body[k] as usize;
+            let Some(w) = &self.windows[b] else { continue };
+            let s = if w.t1 > w.t0 {
+                ((t - w.t0) / (w.t1 - w.t0)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            let q = st.wall_original[k] as usize - ranges[b].start;
+            let lerp =
+                |a: [f64; 2], b: [f64; 2]| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+            st.wall_pos[k] = lerp(w.start.pos[q], w.end.pos[q]);
+            st.wall_vel[k] = lerp(w.start.vel[q], w.end.vel[q]);
+            st.wall_acc[k] = lerp(w.start.acc[q], w.end.acc[q]);
+        }
+        true
+    }
+}
+
+/// An in-memory copy of the whole fluid state.
+#[derive(Clone, Debug)]
+pub struct FluidCheckpoint {
+    state: FluidState,
+    driven: DrivenBodies,
+}
+
+impl<K: Kernel> FluidSolver<K> {
+    fn driven_body(&self, body: usize) -> Result<std::ops::Range<usize>, SphError> {
+        match self.bodies.get(body) {
+            Some(b) if b.motion == BodyMotion::Driven => Ok(self.body_ranges[body].clone()),
+            Some(b) => Err(SphError::Interface(format!(
+                "body {body} ({}) is not driven",
+                b.name
+            ))),
+            None => Err(SphError::Interface(format!("no body {body}"))),
+        }
+    }
+
+    /// Index of the first body with the given name.
+    pub fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// The driven body's boundary particles in material coordinates with their volumes (the
+    /// positions at construction), in a fixed order used by all other interface calls.
+    pub fn interface_points(&self, body: usize) -> Result<Vec<InterfacePoint>, SphError> {
+        let range = self.driven_body(body)?;
+        let st = &self.state;
+        let mut pts = vec![
+            InterfacePoint {
+                x: [0.0; 2],
+                volume: 0.0
+            };
+            range.len()
+        ];
+        for k in 0..st.wall_pos.len() {
+            let o = st.wall_original[k] as usize;
+            if range.contains(&o) {
+                pts[o - range.start] = InterfacePoint {
+                    x: self.wall_reference[o],
+                    volume: st.wall_vol[k],
+                };
+            }
+        }
+        Ok(pts)
+    }
+
+    /// Set the kinematics of a driven body at the start (`t0`, normally the current time) and
+    /// end (`t1`) of the next window; in between they are interpolated linearly in time.
+    pub fn set_body_kinematics(
+        &mut self,
+        body: usize,
+        t0: f64,
+        start: BodyKinematics,
+        t1: f64,
+        end: BodyKinematics,
+    ) -> Result<(), SphError> {
+        let range = self.driven_body(body)?;
+        let n = range.len();
+        for (what, k) in [("start", &start), ("end", &end)] {
+            if k.pos.len() != n || k.vel.len() != n || k.acc.len() != n {
+                return Err(SphError::Interface(format!(
+                    "{what} kinematics of body {body} have {}/{}/{} entries, expected {n}",
+                    k.pos.len(),
+                    k.vel.len(),
+                    k.acc.len()
+                )));
+            }
+            if k.pos
+                .iter()
+                .chain(&k.vel)
+                .chain(&k.acc)
+                .any(|v| !(v[0].is_finite() && v[1].is_finite()))
+            {
+                return Err(SphError::Interface(format!(
+                    "{what} kinematics of body {body} are not finite"
+                )));
+            }
+        }
+        if t1.is_nan() || t0.is_nan() || t1 < t0 {
+            return Err(SphError::Interface(format!(
+                "window end {t1} before start {t0}"
+            )));
+        }
+        self.driven.windows[body] = Some(Window { t0, t1, start, end });
+        // apply at the current time so the state is consistent before the first step
+        let t = self.state.t;
+        self.driven.apply(&mut self.state, &self.body_ranges, t);
+        self.resort_walls();
+        Ok(())
+    }
+
+    /// Advance one coupling window of length `dt_window` [s] with stable sub-steps and return
+    /// the window-averaged forces on `body`.
+    pub fn advance_window(
+        &mut self,
+        body: usize,
+        dt_window: f64,
+    ) -> Result<WindowForces, SphError> {
+        let range = self.driven_body(body)?;
+        if !(dt_window.is_finite() && dt_window > 0.0) {
+            return Err(SphError::Interface(format!(
+                "window length {dt_window} must be positive"
+            )));
+        }
+        let nw = self.state.wall_pos.len();
+        self.accumulator = Some(Accumulator {
+            duration: 0.0,
+            wall_impulse: vec![[0.0; 2]; nw],
+            body_impulse: vec![[0.0; 2]; self.bodies.len()],
+        });
+        let steps0 = self.state.step;
+        let t_end = self.state.t + dt_window;
+        let result = self.advance_to(t_end);
+        let acc = self.accumulator.take().unwrap_or_default();
+        result?;
+        let inv = if acc.duration > 0.0 {
+            1.0 / acc.duration
+        } else {
+            0.0
+        };
+        let per_particle: Vec<[f64; 2]> = acc.wall_impulse[range.clone()]
+            .iter()
+            .map(|f| [f[0] * inv, f[1] * inv])
+            .collect();
+        let total = [
+            acc.body_impulse[body][0] * inv,
+            acc.body_impulse[body][1] * inv,
+        ];
+        Ok(WindowForces {
+            per_particle,
+            total,
+            steps: self.state.step - steps0,
+        })
+    }
+
+    /// Copy the whole fluid state (particles, buffers, boundary kinematics, counters).
+    pub fn checkpoint(&self) -> FluidCheckpoint {
+        FluidCheckpoint {
+            state: self.state.clone(),
+            driven: self.driven.clone(),
+        }
+    }
+
+    /// Go back to a checkpoint.
+    pub fn restore(&mut self, cp: &FluidCheckpoint) {
+        self.state = cp.state.clone();
+        self.driven = cp.driven.clone();
+    }
+}

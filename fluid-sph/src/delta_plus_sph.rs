@@ -1,0 +1,417 @@
+//! The δ+-SPH pair sums (Sun, Colagrossi, Marrone, Zhang, CMAME 315 (2017) 25; Antuono et al.,
+//! CPC 181 (2010) 532), in gather form: every pass loops over the particles it updates, in
+//! parallel, and each particle sums over its own neighbours, so no two threads write the same
+//! memory and the result does not depend on the thread count.
+//!
+//! Notation: r_ij = r_i − r_j, g_ij = W'(r_ij)/r_ij (so ∇_iW_ij = g_ij r_ij), V_j = m/ρ_j,
+//! p = c0²(ρ − ρ0).
+//!
+//! * Momentum (pass A): du_i/dt = (1/ρ_i) Σ_j V_j g_ij [ −F_ij r_ij + κ_ij u_ij ] + g,
+//!   F_ij from [`crate::tensile_instability_control`], κ_ij from [`crate::morris_viscosity`];
+//!   wall pairs from [`crate::dummy_walls`].
+//! * Continuity (pass B): dρ_i/dt = Σ_j V_j g_ij [ ρ_i u_ij·r_ij ] + D_i with D_i from
+//!   [`crate::density_diffusion`] (fluid–fluid pairs only), and the shifting sum of
+//!   [`crate::particle_shifting`] in the same loop.
+
+use crate::cell_list::CellList;
+use crate::density_diffusion as dd;
+use crate::dummy_walls;
+use crate::kernel::Kernel;
+use crate::morris_viscosity;
+use crate::particle_shifting;
+use crate::scene::ParticleKind;
+use crate::tensile_instability_control::pressure_pair;
+use rayon::prelude::*;
+
+/// Per-run constants of the pair sums.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficients {
+    /// Particle mass m = ρ0 Δx² [kg/m].
+    pub mass: f64,
+    /// 2μ [Pa s].
+    pub two_mu: f64,
+    /// η h² [m²].
+    pub eta_h2: f64,
+    /// Body force [m/s²].
+    pub gravity: [f64; 2],
+    /// TIC on.
+    pub tic: bool,
+    /// δ h c0 [m²/s] (0 without diffusion).
+    pub delta_h_c0: f64,
+    /// Antuono correction on.
+    pub antuono: bool,
+    /// Shifting: (R, n, 1/W(Δx)).
+    pub shifting: Option<(f64, i32, f64)>,
+    /// Mirror no-slip walls (false: free slip).
+    pub no_slip: bool,
+    /// 1/c0² [s²/m²].
+    pub inv_c0sq: f64,
+    /// Normalise the viscous term by the kernel's second moment (see [`View::continuity`]).
+    pub laplacian_normalisation: bool,
+    /// Normalise the pressure term by the kernel's first moment (see [`View::continuity`]).
+    pub gradient_normalisation: bool,
+}
+
+/// Read-only view of the particle state for one pass.
+pub struct View<'a, K: Kernel> {
+    /// Kernel.
+    pub kernel: K,
+    /// Constants.
+    pub c: Coefficients,
+    /// Cell list of the moving particles.
+    pub cells: &'a CellList,
+    /// Cell of each moving particle.
+    pub cell_of: &'a [u32],
+    /// Moving particles.
+    pub pos: &'a [[f64; 2]],
+    /// Velocities.
+    pub vel: &'a [[f64; 2]],
+    /// Densities.
+    pub rho: &'a [f64],
+    /// Pressures.
+    pub p: &'a [f64],
+    /// Volumes m/ρ.
+    pub vol: &'a [f64],
+    /// Kinds.
+    pub kind: &'a [ParticleKind],
+    /// Laplacian normalisation factors c_i (1 without normalisation).
+    pub visc_norm: &'a [f64],
+    /// Gradient normalisation factors b_i (1 without normalisation).
+    pub grad_norm: &'a [f64],
+    /// Cell list of the boundary particles.
+    pub wall_cells: &'a CellList,
+    /// Boundary positions.
+    pub wall_pos: &'a [[f64; 2]],
+    /// Boundary velocities.
+    pub wall_vel: &'a [[f64; 2]],
+    /// Boundary accelerations.
+    pub wall_acc: &'a [[f64; 2]],
+    /// Boundary volumes.
+    pub wall_vol: &'a [f64],
+}
+
+const MIN_LEN: usize = 256;
+
+impl<K: Kernel> View<'_, K> {
+    #[inline(always)]
+    fn cell_xy(&self, i: usize) -> (usize, usize) {
+        let c = self.cell_of[i] as usize;
+        (c % self.cells.grid.nx, c / self.cells.grid.nx)
+    }
+
+    /// Pass A: accelerations of the fluid particles (zero for buffer particles).
+    pub fn momentum(&self, acc: &mut [[f64; 2]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        let c = self.c;
+        acc.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, a)| {
+                if self.kind[i] != ParticleKind::Fluid {
+                    *a = [0.0; 2];
+                    return;
+                }
+                let xi = self.pos[i];
+                let vi = self.vel[i];
+                let pi = self.p[i];
+                let rhoi = self.rho[i];
+                let ci = self.visc_norm[i];
+                let bi = self.grad_norm[i];
+                let (ix, iy) = self.cell_xy(i);
+                let mut sx = 0.0;
+                let mut sy = 0.0;
+                for r in self.cells.ranges(ix, iy).as_slice() {
+                    let (s, e) = (r.start as usize, r.end as usize);
+                    let pos = &self.pos[s..e];
+                    let vel = &self.vel[s..e];
+                    let pj = &self.p[s..e];
+                    let vol = &self.vol[s..e];
+                    let cj = &self.visc_norm[s..e];
+                    let bj = &self.grad_norm[s..e];
+                    for k in 0..pos.len() {
+                        let dx = xi[0] - (pos[k][0] + r.shift_x);
+                        let dy = xi[1] - pos[k][1];
+                        let r2 = dx * dx + dy * dy;
+                        if r2 < support2 && r2 > 0.0 {
+                            let g = self.kernel.grad_factor(r2.sqrt());
+                            let f = 0.5 * (bi + bj[k]) * pressure_pair(pi, pj[k], c.tic);
+                            let kappa = 0.5
+                                * (ci + cj[k])
+                                * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
+                            let w = vol[k] * g;
+                            sx += w * (-f * dx + kappa * (vi[0] - vel[k][0]));
+                            sy += w * (-f * dy + kappa * (vi[1] - vel[k][1]));
+                        }
+                    }
+                }
+                let mut a_i = [sx / rhoi, sy / rhoi];
+                // walls: f_ik / m
+                let v_i = c.mass / rhoi;
+                let inv_m = 1.0 / c.mass;
+                for r in self.wall_cells.ranges(ix, iy).as_slice() {
+                    for k in r.start as usize..r.end as usize {
+                        let rik = [
+                            xi[0] - (self.wall_pos[k][0] + r.shift_x),
+                            xi[1] - self.wall_pos[k][1],
+                        ];
+                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
+                        if r2 < support2 && r2 > 0.0 {
+                            let f = self.wall_pair(i, k, rik, r2, v_i, c.tic);
+                            a_i[0] += f[0] * inv_m;
+                            a_i[1] += f[1] * inv_m;
+                        }
+                    }
+                }
+                a_i[0] += c.gravity[0];
+                a_i[1] += c.gravity[1];
+                *a = a_i;
+            });
+    }
+
+    /// Force on fluid particle i from boundary particle k (pressure + viscous).
+    #[inline(always)]
+    fn wall_pair(
+        &self,
+        i: usize,
+        k: usize,
+        rik: [f64; 2],
+        r2: f64,
+        v_i: f64,
+        tic: bool,
+    ) -> [f64; 2] {
+        let c = self.c;
+        let pi = self.p[i];
+        let rhoi = self.rho[i];
+        let g = self.kernel.grad_factor(r2.sqrt());
+        let pk = dummy_walls::wall_pressure(pi, rhoi, c.gravity, self.wall_acc[k], rik);
+        let f = self.grad_norm[i] * pressure_pair(pi, pk, tic);
+        let (kappa, dv) = if c.no_slip {
+            let vi = self.vel[i];
+            let vk = self.wall_vel[k];
+            (
+                self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2),
+                [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])],
+            )
+        } else {
+            (0.0, [0.0; 2])
+        };
+        dummy_walls::pair_force(v_i * self.wall_vol[k], g, f, rik, kappa, dv)
+    }
+
+    /// Body pass: force on each boundary particle k with `tracked[k]`, F_k = −Σ_i f_ik over the
+    /// fluid particles i, with the conservative (symmetric) pressure pair. Untracked: zero.
+    pub fn wall_forces(&self, tracked: &[bool], out: &mut [[f64; 2]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        out.par_iter_mut()
+            .with_min_len(64)
+            .enumerate()
+            .for_each(|(k, o)| {
+                *o = [0.0; 2];
+                if !tracked[k] {
+                    return;
+                }
+                let xk = self.wall_pos[k];
+                for r in self.cells.ranges_at(xk).as_slice() {
+                    for i in r.start as usize..r.end as usize {
+                        if self.kind[i] != ParticleKind::Fluid {
+                            continue;
+                        }
+                        // r_ik = x_i − x_k exactly as the fluid side forms it
+                        let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
+                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
+                        if r2 < support2 && r2 > 0.0 {
+                            let f = self.wall_pair(i, k, rik, r2, self.c.mass / self.rho[i], false);
+                            o[0] -= f[0];
+                            o[1] -= f[1];
+                        }
+                    }
+                }
+            });
+    }
+
+    /// Renormalised density gradients ⟨∇ρ⟩^L (Antuono correction), for all moving particles.
+    pub fn density_gradient(&self, out: &mut [[f64; 2]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        let c = self.c;
+        out.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, o)| {
+                let xi = self.pos[i];
+                let rhoi = self.rho[i];
+                let (ix, iy) = self.cell_xy(i);
+                let mut m = [[0.0; 2]; 2];
+                let mut b = [0.0; 2];
+                for r in self.cells.ranges(ix, iy).as_slice() {
+                    for j in r.start as usize..r.end as usize {
+                        let d = [xi[0] - (self.pos[j][0] + r.shift_x), xi[1] - self.pos[j][1]];
+                        let r2 = d[0] * d[0] + d[1] * d[1];
+                        if r2 < support2 && r2 > 0.0 {
+                            let w = self.vol[j] * self.kernel.grad_factor(r2.sqrt());
+                            // r_ji ⊗ ∇W V = −d ⊗ (g d) V
+                            for p in 0..2 {
+                                for q in 0..2 {
+                                    m[p][q] -= d[p] * d[q] * w;
+                                }
+                            }
+                            let drho = self.rho[j] - rhoi;
+                            b[0] += drho * w * d[0];
+                            b[1] += drho * w * d[1];
+                        }
+                    }
+                }
+                let p_i = self.p[i];
+                for r in self.wall_cells.ranges(ix, iy).as_slice() {
+                    for k in r.start as usize..r.end as usize {
+                        let d = [
+                            xi[0] - (self.wall_pos[k][0] + r.shift_x),
+                            xi[1] - self.wall_pos[k][1],
+                        ];
+                        let r2 = d[0] * d[0] + d[1] * d[1];
+                        if r2 < support2 && r2 > 0.0 {
+                            let w = self.wall_vol[k] * self.kernel.grad_factor(r2.sqrt());
+                            for p in 0..2 {
+                                for q in 0..2 {
+                                    m[p][q] -= d[p] * d[q] * w;
+                                }
+                            }
+                            let pk = dummy_walls::wall_pressure(
+                                p_i,
+                                rhoi,
+                                c.gravity,
+                                self.wall_acc[k],
+                                d,
+                            );
+                            let drho = (pk - p_i) * c.inv_c0sq;
+                            b[0] += drho * w * d[0];
+                            b[1] += drho * w * d[1];
+                        }
+                    }
+                }
+                *o = dd::renormalised_gradient(m, b);
+            });
+    }
+
+    /// Pass B: dρ/dt of the fluid particles, their shifting sums S_i (zero for buffers) and the
+    /// kernel-moment normalisations over fluid and wall neighbours, a scalar form of the kernel
+    /// renormalisation of Randles & Libersky, CMAME 139 (1996) 375:
+    ///
+    /// * gradient: b_i = 2 / (−Σ_j V_j g_ij r_ij²), the inverse of tr(Σ_j V_j r_ji ⊗ ∇_iW_ij)/2,
+    ///   which is 0.974 instead of 1 on a square lattice at h = 1.3 Δx (so both the pressure
+    ///   gradient and the pressure force on a wall would be 2.6 % low);
+    /// * Laplacian: c_i = 2 / (−Σ_j V_j g_ij r_ij⁴/(r_ij² + η h²)), the same moment with Morris'
+    ///   weight (0.963 on the lattice).
+    ///
+    /// Pairs use ½(b_i + b_j) and ½(c_i + c_j) (wall pairs b_i, c_i), so momentum conservation
+    /// and the reciprocity of wall forces are kept. Factors are 1 when switched off.
+    pub fn continuity(
+        &self,
+        grad_rho: Option<&[[f64; 2]]>,
+        drho: &mut [f64],
+        shift_sum: &mut [[f64; 2]],
+        norms: &mut [[f64; 2]],
+    ) {
+        let support2 = self.kernel.support_radius().powi(2);
+        let c = self.c;
+        drho.par_iter_mut()
+            .zip(shift_sum.par_iter_mut())
+            .zip(norms.par_iter_mut())
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, ((d_out, s_out), n_out))| {
+                if self.kind[i] != ParticleKind::Fluid {
+                    *d_out = 0.0;
+                    *s_out = [0.0; 2];
+                    *n_out = [1.0; 2];
+                    return;
+                }
+                let mut m1 = 0.0;
+                let mut m2 = 0.0;
+                let xi = self.pos[i];
+                let vi = self.vel[i];
+                let rhoi = self.rho[i];
+                let gi = grad_rho.map(|g| g[i]);
+                let (ix, iy) = self.cell_xy(i);
+                let mut d = 0.0;
+                let mut sh = [0.0; 2];
+                for r in self.cells.ranges(ix, iy).as_slice() {
+                    let (s, e) = (r.start as usize, r.end as usize);
+                    let pos = &self.pos[s..e];
+                    let vel = &self.vel[s..e];
+                    let rho = &self.rho[s..e];
+                    let vol = &self.vol[s..e];
+                    for k in 0..pos.len() {
+                        let dx = xi[0] - (pos[k][0] + r.shift_x);
+                        let dy = xi[1] - pos[k][1];
+                        let r2 = dx * dx + dy * dy;
+                        if r2 < support2 && r2 > 0.0 {
+                            let rr = r2.sqrt();
+                            let g = self.kernel.grad_factor(rr);
+                            let w = vol[k] * g;
+                            m1 += w * r2;
+                            m2 += w * r2 * r2 / (r2 + c.eta_h2);
+                            let uij_r = (vi[0] - vel[k][0]) * dx + (vi[1] - vel[k][1]) * dy;
+                            let mut t = rhoi * uij_r * w;
+                            if c.delta_h_c0 > 0.0 {
+                                t += vol[k] * dd::molteni_colagrossi(c.delta_h_c0, g, rhoi, rho[k]);
+                                if let (Some(gi), Some(gr)) = (gi, grad_rho) {
+                                    let gj = gr[s + k];
+                                    t += vol[k]
+                                        * dd::antuono_correction(
+                                            c.delta_h_c0,
+                                            g,
+                                            [gi[0] + gj[0], gi[1] + gj[1]],
+                                            [dx, dy],
+                                        );
+                                }
+                            }
+                            d += t;
+                            if let Some((rr_w, n, inv_wdx)) = c.shifting {
+                                let ww =
+                                    particle_shifting::weight(self.kernel.w(rr), inv_wdx, rr_w, n)
+                                        * w;
+                                sh[0] += ww * dx;
+                                sh[1] += ww * dy;
+                            }
+                        }
+                    }
+                }
+                for r in self.wall_cells.ranges(ix, iy).as_slice() {
+                    for k in r.start as usize..r.end as usize {
+                        let dx = xi[0] - (self.wall_pos[k][0] + r.shift_x);
+                        let dy = xi[1] - self.wall_pos[k][1];
+                        let r2 = dx * dx + dy * dy;
+                        if r2 < support2 && r2 > 0.0 {
+                            let rr = r2.sqrt();
+                            let g = self.kernel.grad_factor(rr);
+                            let w = self.wall_vol[k] * g;
+                            let vk = self.wall_vel[k];
+                            m1 += w * r2;
+                            m2 += w * r2 * r2 / (r2 + c.eta_h2);
+                            d += rhoi * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy) * w;
+                            if let Some((rr_w, n, inv_wdx)) = c.shifting {
+                                let ww =
+                                    particle_shifting::weight(self.kernel.w(rr), inv_wdx, rr_w, n)
+                                        * w;
+                                sh[0] += ww * dx;
+                                sh[1] += ww * dy;
+                            }
+                        }
+                    }
+                }
+                *d_out = d;
+                *s_out = sh;
+                let norm = |on: bool, m: f64| {
+                    if on && m < 0.0 {
+                        (-2.0 / m).clamp(0.5, 2.0)
+                    } else {
+                        1.0
+                    }
+                };
+                *n_out = [
+                    norm(c.gradient_normalisation, m1),
+                    norm(c.laplacian_normalisation, m2),
+                ];
+            });
+    }
+}

@@ -1,0 +1,218 @@
+//! Every numerical knob of the fluid, with units and defaults.
+
+use serde::{Deserialize, Serialize};
+
+/// Density-diffusion term of δ-SPH in the continuity equation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum DensityDiffusion {
+    /// No diffusion (plain weakly compressible SPH; noisy pressure).
+    None,
+    /// Molteni & Colagrossi, CPC 180 (2009) 861: δ h c0 Σ_j 2(ρ_j − ρ_i) r_ji·∇_iW_ij/|r_ij|² V_j.
+    MolteniColagrossi {
+        /// δ [-], default 0.1.
+        delta: f64,
+    },
+    /// Antuono et al., CPC 181 (2010) 532: the Molteni–Colagrossi term minus the renormalised
+    /// density gradients (⟨∇ρ⟩_i^L + ⟨∇ρ⟩_j^L)·∇_iW_ij, consistent with hydrostatics. One extra pass.
+    Antuono {
+        /// δ [-], default 0.1.
+        delta: f64,
+    },
+}
+
+/// Particle shifting (δ+-SPH; Sun, Colagrossi, Marrone, Zhang, CMAME 315 (2017) 25).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShiftingParams {
+    /// Anti-clumping weight R in [1 + R (W_ij/W(Δx))ⁿ] [-], default 0.2.
+    pub r: f64,
+    /// Exponent n, default 4.
+    pub n: i32,
+    /// Multiplier of Sun's prefactor CFL·Ma·(2h)², written as Δt U_ref (2h)²/(2Δx)
+    /// (TrixiParticles' h/Δx-independent form) [-], default 1.
+    pub coefficient: f64,
+    /// Largest shift per step, as a fraction of Δx [-], default 0.1 (a safeguard of this code).
+    pub max_shift_over_dx: f64,
+}
+
+impl Default for ShiftingParams {
+    fn default() -> Self {
+        Self {
+            r: 0.2,
+            n: 4,
+            coefficient: 1.0,
+            max_shift_over_dx: 0.1,
+        }
+    }
+}
+
+/// No-slip velocity of a dummy wall particle in the viscous term, formed per fluid–wall pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallViscosity {
+    /// Mirror the fluid particle's own velocity: v_w = 2 v_wall − v_i, i.e. a pair velocity jump of
+    /// 2(v_i − v_wall) (as in SPHinXsys' viscous wall contact).
+    Mirror,
+    /// Free slip: walls exert no viscous force.
+    FreeSlip,
+}
+
+/// Numerical parameters of the δ+-SPH fluid. `Default` gives the documented defaults for a
+/// Turek–Hron-like channel with Ū = 1 m/s; `sound_speed` and `u_ref` must be set per case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FluidParams {
+    /// Reference density ρ0 [kg/m³], default 1000.
+    pub rho0: f64,
+    /// Kinematic viscosity ν [m²/s], default 1e-3. Dynamic viscosity μ = ρ0 ν.
+    pub nu: f64,
+    /// Reference (peak) flow speed U_ref [m/s], used for c0 and the shifting magnitude; default 1.5.
+    pub u_ref: f64,
+    /// Artificial sound speed c0 [m/s] of the linear EOS p = c0² (ρ − ρ0); default 10 U_ref = 15.
+    pub sound_speed: f64,
+    /// Particle spacing Δx [m], default 0.01.
+    pub dx: f64,
+    /// Smoothing length over spacing h/Δx [-], default 1.3 (Wendland C2 support 2h).
+    pub h_over_dx: f64,
+    /// Body force per unit mass g [m/s²], default (0, 0).
+    pub gravity: [f64; 2],
+    /// Acoustic Courant number: Δt ≤ cfl_acoustic · h/(c0 + |v|max) [-], default 0.6
+    /// (kick–drift–kick, as SPHinXsys' acoustic step).
+    pub cfl_acoustic: f64,
+    /// Viscous limit: Δt ≤ cfl_viscous · h²/ν [-], default 0.125 (Morris et al. 1997).
+    pub cfl_viscous: f64,
+    /// Force limit: Δt ≤ cfl_force · √(h/|a|max) [-], default 0.25 (Monaghan 1992).
+    pub cfl_force: f64,
+    /// Density diffusion, default Molteni–Colagrossi with δ = 0.1.
+    pub density_diffusion: DensityDiffusion,
+    /// Tensile-instability control (Sun et al., CPC 224 (2018) 63) for fluid particles with p < 0;
+    /// default true.
+    pub tensile_instability_control: bool,
+    /// Particle shifting; `None` switches it off. Default `Some(ShiftingParams::default())`.
+    pub shifting: Option<ShiftingParams>,
+    /// Wall no-slip treatment in the viscous term, default `Mirror`.
+    pub wall_viscosity: WallViscosity,
+    /// Morris' regularisation η in r²/(r² + η h²) [-], default 0.01.
+    pub viscosity_eta: f64,
+    /// Normalise the viscous term by the particle's second kernel moment (corrects the 3.7 %
+    /// low lattice Laplacian of Wendland C2 at h = 1.3 Δx); default true.
+    pub laplacian_normalisation: bool,
+    /// Normalise the pressure term by the particle's first kernel moment (corrects the 2.6 %
+    /// low lattice gradient, and so the 2.6 % low wall pressure force, at h = 1.3 Δx); default
+    /// true.
+    pub gradient_normalisation: bool,
+    /// Layers of dummy particles behind walls; 0 = ⌈2h/Δx⌉ (3 at h = 1.3 Δx). Default 0.
+    pub wall_layers: usize,
+    /// Layers of the inflow and outflow buffers; 0 = ⌈2h/Δx⌉ + 2. Default 0.
+    pub buffer_layers: usize,
+    /// Blow-up check: largest admissible |ρ/ρ0 − 1| [-], default 0.2.
+    pub max_density_deviation: f64,
+    /// Blow-up check: largest admissible realised Courant number (c0 + |v|)Δt/h [-], default 1.0.
+    pub max_courant: f64,
+    /// Worker threads; 0 = all available cores. Default 0.
+    pub threads: usize,
+}
+
+impl Default for FluidParams {
+    fn default() -> Self {
+        Self {
+            rho0: 1000.0,
+            nu: 1e-3,
+            u_ref: 1.5,
+            sound_speed: 15.0,
+            dx: 0.01,
+            h_over_dx: 1.3,
+            gravity: [0.0, 0.0],
+            cfl_acoustic: 0.6,
+            cfl_viscous: 0.125,
+            cfl_force: 0.25,
+            density_diffusion: DensityDiffusion::MolteniColagrossi { delta: 0.1 },
+            tensile_instability_control: true,
+            shifting: Some(ShiftingParams::default()),
+            wall_viscosity: WallViscosity::Mirror,
+            viscosity_eta: 0.01,
+            laplacian_normalisation: true,
+            gradient_normalisation: true,
+            wall_layers: 0,
+            buffer_layers: 0,
+            max_density_deviation: 0.2,
+            max_courant: 1.0,
+            threads: 0,
+        }
+    }
+}
+
+impl FluidParams {
+    /// Smoothing length h = (h/Δx) Δx [m].
+    pub fn h(&self) -> f64 {
+        self.h_over_dx * self.dx
+    }
+    /// Dynamic viscosity μ = ρ0 ν [Pa s].
+    pub fn mu(&self) -> f64 {
+        self.rho0 * self.nu
+    }
+    /// Dummy-wall layers actually used.
+    pub fn wall_layers(&self) -> usize {
+        if self.wall_layers > 0 {
+            self.wall_layers
+        } else {
+            (2.0 * self.h_over_dx - 1e-9).ceil() as usize
+        }
+    }
+    /// Buffer layers actually used.
+    pub fn buffer_layers(&self) -> usize {
+        if self.buffer_layers > 0 {
+            self.buffer_layers
+        } else {
+            (2.0 * self.h_over_dx - 1e-9).ceil() as usize + 2
+        }
+    }
+    /// Check ranges; returns a typed error naming the first bad knob.
+    pub fn validate(&self) -> Result<(), crate::SphError> {
+        let bad = |what: &str| Err(crate::SphError::Setup(what.to_string()));
+        let pos = [
+            ("rho0", self.rho0),
+            ("sound_speed", self.sound_speed),
+            ("dx", self.dx),
+            ("h_over_dx", self.h_over_dx),
+            ("cfl_acoustic", self.cfl_acoustic),
+            ("cfl_viscous", self.cfl_viscous),
+            ("cfl_force", self.cfl_force),
+            ("max_density_deviation", self.max_density_deviation),
+            ("max_courant", self.max_courant),
+        ];
+        for (name, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(&format!("{name} must be positive and finite, got {v}"));
+            }
+        }
+        if !(self.nu.is_finite() && self.nu >= 0.0) {
+            return bad(&format!("nu must be ≥ 0, got {}", self.nu));
+        }
+        if !(self.u_ref.is_finite() && self.u_ref >= 0.0) {
+            return bad(&format!("u_ref must be ≥ 0, got {}", self.u_ref));
+        }
+        if !(self.h_over_dx >= 1.0 && self.h_over_dx <= 2.5) {
+            return bad(&format!(
+                "h_over_dx must be in [1, 2.5], got {}",
+                self.h_over_dx
+            ));
+        }
+        match self.density_diffusion {
+            DensityDiffusion::MolteniColagrossi { delta } | DensityDiffusion::Antuono { delta }
+                if !(delta.is_finite() && delta >= 0.0) =>
+            {
+                return bad(&format!("density diffusion δ must be ≥ 0, got {delta}"));
+            }
+            _ => {}
+        }
+        if let Some(s) = self.shifting
+            && !(s.r >= 0.0 && s.coefficient >= 0.0 && s.max_shift_over_dx > 0.0)
+        {
+            return bad("shifting parameters must be non-negative");
+        }
+        if self.gravity.iter().any(|g| !g.is_finite()) {
+            return bad("gravity must be finite");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,27 @@
+//! Particle shifting technique of δ+-SPH: Sun, Colagrossi, Marrone, Zhang, "The δplus-SPH model:
+//! simple procedures for a further improvement of the SPH scheme", CMAME 315 (2017) 25.
+//!
+//! δr_i = −C Σ_j [1 + R (W_ij/W(Δx))ⁿ] ∇_iW_ij V_j,  C = CFL·Ma·(2h)²,
+//! written here as C = coefficient · Δt U_ref (2h)²/(2Δx), the form TrixiParticles found to
+//! scale correctly for any h/Δx (it equals Sun's CFL·Ma·(2h)² at h = 2Δx). The shift is clipped
+//! to `max_shift_over_dx` Δx. It is applied after each step to fluid particles away from the
+//! open boundaries; buffer particles are never shifted.
+
+/// Anti-clumping weight 1 + R (W/W(Δx))ⁿ.
+#[inline(always)]
+pub fn weight(w: f64, inv_w_dx: f64, r: f64, n: i32) -> f64 {
+    1.0 + r * (w * inv_w_dx).powi(n)
+}
+
+/// Shift from the sum S_i = Σ_j [..] ∇_iW_ij V_j: δr = −C S, clipped to `max_shift`.
+#[inline(always)]
+pub fn shift(sum: [f64; 2], c: f64, max_shift: f64) -> [f64; 2] {
+    let d = [-c * sum[0], -c * sum[1]];
+    let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if n > max_shift {
+        let f = max_shift / n;
+        [d[0] * f, d[1] * f]
+    } else {
+        d
+    }
+}

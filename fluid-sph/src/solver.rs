@@ -1,0 +1,905 @@
+//! The fluid driver: state, kick–drift–kick time integration, open-boundary buffers, body
+//! forces and the blow-up checks.
+//!
+//! Time integration is the kick–drift–kick (position-Verlet split) scheme of SPHinXsys' acoustic
+//! step (Zhang, Rezavand & Hu, JCP 404 (2020) 109135), one momentum and one continuity pass per
+//! step:
+//!
+//! 1. ρ^{n+½} = ρⁿ + ½Δt Dρⁿ, r^{n+½} = rⁿ + ½Δt vⁿ; rebuild the cell list (counting sort);
+//!    buffer transitions; inflow density / outflow velocity extrapolated from the fluid;
+//! 2. pass A at (r^{n+½}, ρ^{n+½}, vⁿ): a; body forces; v^{n+1} = vⁿ + Δt a;
+//! 3. r^{n+1} = r^{n+½} + ½Δt v^{n+1}; pass B: Dρ and the shifting sums;
+//!    ρ^{n+1} = ρ^{n+½} + ½Δt Dρ; particle shifting.
+
+use crate::SphError;
+use crate::cell_list::{CellList, DROP, Grid, permute};
+use crate::delta_plus_sph::{Coefficients, View};
+use crate::geometry::BodyMotion;
+use crate::kernel::Kernel;
+use crate::params::{DensityDiffusion, FluidParams, WallViscosity};
+use crate::particle_shifting;
+use crate::scene::{BodyInfo, Confinement, OpenBoundary, ParticleKind, Scene};
+use crate::time_step::TimeStepLimits;
+use crate::wendland_c2::WendlandC2;
+use rayon::prelude::*;
+
+/// The complete, restorable fluid state.
+#[derive(Clone, Debug)]
+pub struct FluidState {
+    /// Simulated time [s].
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Moving particles (fluid and buffers), sorted by cell: positions [m].
+    pub pos: Vec<[f64; 2]>,
+    /// Velocities [m/s].
+    pub vel: Vec<[f64; 2]>,
+    /// Densities [kg/m³].
+    pub rho: Vec<f64>,
+    /// dρ/dt of the last continuity pass [kg/m³/s].
+    pub drho: Vec<f64>,
+    /// Kinds.
+    pub kind: Vec<ParticleKind>,
+    /// Laplacian normalisation factors of the last continuity pass.
+    pub visc_norm: Vec<f64>,
+    /// Gradient normalisation factors of the last continuity pass.
+    pub grad_norm: Vec<f64>,
+    /// Cell of each moving particle.
+    pub cell_of: Vec<u32>,
+    /// Cell list of the moving particles.
+    pub cells: CellList,
+    /// Boundary particles, sorted by cell: positions [m].
+    pub wall_pos: Vec<[f64; 2]>,
+    /// Velocities [m/s].
+    pub wall_vel: Vec<[f64; 2]>,
+    /// Accelerations [m/s²].
+    pub wall_acc: Vec<[f64; 2]>,
+    /// Volumes [m²].
+    pub wall_vol: Vec<f64>,
+    /// Body index.
+    pub wall_body: Vec<u16>,
+    /// Index in the scene's (original) boundary list.
+    pub wall_original: Vec<u32>,
+    /// Cell list of the boundary particles.
+    pub wall_cells: CellList,
+    /// Force of the fluid on each boundary particle at the last step [N/m], sorted order.
+    pub wall_force: Vec<[f64; 2]>,
+    /// Force per body at the last step [N/m].
+    pub body_force: Vec<[f64; 2]>,
+    /// Largest speed and fluid acceleration at the last step (for Δt).
+    pub max_speed: f64,
+    /// Largest fluid acceleration [m/s²].
+    pub max_acc: f64,
+    /// Last step size [s].
+    pub last_dt: f64,
+    /// Mass created at the inlet [kg/m].
+    pub mass_in: f64,
+    /// Mass deleted at the end of the outlet buffer [kg/m].
+    pub mass_out: f64,
+    /// Mass of fluid particles deleted because they moved back into the inflow buffer [kg/m].
+    pub mass_backflow: f64,
+    /// Mass that crossed the outlet interface x = L (fluid → outflow buffer) [kg/m].
+    pub mass_through_outlet: f64,
+    /// Mass that crossed the inlet interface x = 0 (inflow buffer → fluid) [kg/m].
+    pub mass_through_inlet: f64,
+}
+
+/// Scratch arrays reused every step.
+#[derive(Default)]
+struct Scratch {
+    p: Vec<f64>,
+    vol: Vec<f64>,
+    acc: Vec<[f64; 2]>,
+    shift: Vec<[f64; 2]>,
+    grad_rho: Vec<[f64; 2]>,
+    cells: Vec<u32>,
+    order: Vec<u32>,
+    tmp2: Vec<[f64; 2]>,
+    tmp1: Vec<f64>,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Step size [s].
+    pub dt: f64,
+    /// Time after the step [s].
+    pub t: f64,
+}
+
+/// Time-integrated (window) forces of driven bodies.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Accumulator {
+    pub(crate) duration: f64,
+    /// ∫ F dt per boundary particle, original order.
+    pub(crate) wall_impulse: Vec<[f64; 2]>,
+    /// ∫ F dt per body.
+    pub(crate) body_impulse: Vec<[f64; 2]>,
+}
+
+/// The δ+-SPH fluid solver.
+pub struct FluidSolver<K: Kernel = WendlandC2> {
+    pub(crate) params: FluidParams,
+    pub(crate) kernel: K,
+    coeffs: Coefficients,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+    pub(crate) bodies: Vec<BodyInfo>,
+    pub(crate) open: Option<OpenBoundary>,
+    confinement: Confinement,
+    /// Particle mass m = ρ0 Δx² [kg/m].
+    pub(crate) mass: f64,
+    pub(crate) state: FluidState,
+    scratch: Scratch,
+    /// Original boundary list order → range per body.
+    pub(crate) body_ranges: Vec<std::ops::Range<usize>>,
+    pub(crate) driven: crate::coupling::DrivenBodies,
+    /// Boundary positions at construction, original order (material coordinates).
+    pub(crate) wall_reference: Vec<[f64; 2]>,
+    pub(crate) accumulator: Option<Accumulator>,
+}
+
+impl FluidSolver<WendlandC2> {
+    /// A solver with the Wendland C2 kernel at h = (h/Δx) Δx.
+    pub fn new(scene: Scene, params: FluidParams) -> Result<Self, SphError> {
+        let kernel = WendlandC2::new(params.h());
+        Self::with_kernel(scene, params, kernel)
+    }
+}
+
+impl<K: Kernel> FluidSolver<K> {
+    /// A solver with a given kernel (its support must not exceed 2h).
+    pub fn with_kernel(scene: Scene, params: FluidParams, kernel: K) -> Result<Self, SphError> {
+        params.validate()?;
+        if (scene.dx - params.dx).abs() > 1e-12 * params.dx {
+            return Err(SphError::Setup(format!(
+                "scene Δx {} differs from the parameters' Δx {}",
+                scene.dx, params.dx
+            )));
+        }
+        let pool = std::sync::Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(params.threads)
+                .build()
+                .map_err(|e| SphError::Setup(format!("thread pool: {e}")))?,
+        );
+        let support = kernel.support_radius();
+        let grid = Grid::new(
+            scene.box_origin,
+            scene.box_extent,
+            support,
+            scene.periodic_x,
+        )?;
+        let h = kernel.smoothing_length();
+        let mass = params.rho0 * params.dx * params.dx;
+        let (delta, antuono) = match params.density_diffusion {
+            DensityDiffusion::None => (0.0, false),
+            DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
+            DensityDiffusion::Antuono { delta } => (delta, true),
+        };
+        let coeffs = Coefficients {
+            mass,
+            two_mu: 2.0 * params.mu(),
+            eta_h2: params.viscosity_eta * h * h,
+            gravity: params.gravity,
+            tic: params.tensile_instability_control,
+            delta_h_c0: delta * h * params.sound_speed,
+            antuono: antuono && delta > 0.0,
+            shifting: params
+                .shifting
+                .map(|s| (s.r, s.n, 1.0 / kernel.w(params.dx))),
+            no_slip: params.wall_viscosity == WallViscosity::Mirror,
+            inv_c0sq: 1.0 / (params.sound_speed * params.sound_speed),
+            laplacian_normalisation: params.laplacian_normalisation,
+            gradient_normalisation: params.gradient_normalisation,
+        };
+        // bodies are contiguous in the scene's boundary list
+        let mut body_ranges = vec![0..0; scene.bodies.len()];
+        for (b, range) in body_ranges.iter_mut().enumerate() {
+            let first = scene.wall_body.iter().position(|&x| x as usize == b);
+            let last = scene.wall_body.iter().rposition(|&x| x as usize == b);
+            if let (Some(f), Some(l)) = (first, last) {
+                if scene.wall_body[f..=l].iter().any(|&x| x as usize != b) {
+                    return Err(SphError::Setup(format!("body {b} is not contiguous")));
+                }
+                *range = f..l + 1;
+            }
+        }
+        let n = scene.pos.len();
+        let nw = scene.wall_pos.len();
+        let wall_reference = scene.wall_pos.clone();
+        let state = FluidState {
+            t: 0.0,
+            step: 0,
+            pos: scene.pos,
+            vel: scene.vel,
+            rho: scene.rho,
+            drho: vec![0.0; n],
+            kind: scene.kind,
+            visc_norm: vec![1.0; n],
+            grad_norm: vec![1.0; n],
+            cell_of: vec![],
+            cells: CellList::new(grid.clone()),
+            wall_pos: scene.wall_pos,
+            wall_vel: vec![[0.0; 2]; nw],
+            wall_acc: vec![[0.0; 2]; nw],
+            wall_vol: scene.wall_volume,
+            wall_body: scene.wall_body,
+            wall_original: (0..nw as u32).collect(),
+            wall_cells: CellList::new(grid),
+            wall_force: vec![[0.0; 2]; nw],
+            body_force: vec![[0.0; 2]; scene.bodies.len()],
+            max_speed: 0.0,
+            max_acc: 0.0,
+            last_dt: 0.0,
+            mass_in: 0.0,
+            mass_out: 0.0,
+            mass_backflow: 0.0,
+            mass_through_outlet: 0.0,
+            mass_through_inlet: 0.0,
+        };
+        let n_bodies = scene.bodies.len();
+        let mut solver = Self {
+            params,
+            kernel,
+            coeffs,
+            pool,
+            bodies: scene.bodies,
+            open: scene.open,
+            confinement: scene.confinement,
+            mass,
+            state,
+            scratch: Scratch::default(),
+            body_ranges,
+            driven: crate::coupling::DrivenBodies::new(n_bodies),
+            wall_reference,
+            accumulator: None,
+        };
+        solver.state.max_speed = solver
+            .state
+            .vel
+            .iter()
+            .map(|v| v[0].hypot(v[1]))
+            .fold(0.0, f64::max);
+        solver.sort_walls();
+        solver.sort_moving(0.0);
+        solver.init_normalisation();
+        Ok(solver)
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &FluidParams {
+        &self.params
+    }
+    /// The state (read-only).
+    pub fn state(&self) -> &FluidState {
+        &self.state
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.step
+    }
+    /// Bodies of the scene.
+    pub fn bodies(&self) -> &[BodyInfo] {
+        &self.bodies
+    }
+    /// Open boundaries.
+    pub fn open_boundary(&self) -> Option<&OpenBoundary> {
+        self.open.as_ref()
+    }
+    /// Particle mass [kg/m].
+    pub fn particle_mass(&self) -> f64 {
+        self.mass
+    }
+    /// Number of fluid particles (without buffers).
+    pub fn fluid_count(&self) -> usize {
+        self.state
+            .kind
+            .iter()
+            .filter(|&&k| k == ParticleKind::Fluid)
+            .count()
+    }
+    /// Number of moving particles (fluid and buffers).
+    pub fn moving_count(&self) -> usize {
+        self.state.pos.len()
+    }
+    /// Number of boundary particles.
+    pub fn boundary_count(&self) -> usize {
+        self.state.wall_pos.len()
+    }
+    /// Fluid force on each body at the last step [N/m] (pressure + viscous, reciprocal of the
+    /// fluid–wall pair forces).
+    pub fn body_forces(&self) -> &[[f64; 2]] {
+        &self.state.body_force
+    }
+    /// Pressure p = c0²(ρ − ρ0) [Pa].
+    pub fn pressure_of(&self, rho: f64) -> f64 {
+        self.params.sound_speed * self.params.sound_speed * (rho - self.params.rho0)
+    }
+    /// The kernel.
+    pub fn kernel(&self) -> &K {
+        &self.kernel
+    }
+    /// Run a closure on this solver's thread pool.
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(f)
+    }
+
+    /// Step-size limits for the current state.
+    pub fn time_step_limits(&self) -> TimeStepLimits {
+        TimeStepLimits::new(&self.params, self.state.max_speed, self.state.max_acc)
+    }
+
+    /// One step of the stable size.
+    pub fn step(&mut self) -> Result<StepInfo, SphError> {
+        let dt = self.time_step_limits().dt();
+        self.step_dt(dt)
+    }
+
+    /// Advance to `t_end` with stable steps (the last one shortened to land on it).
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), SphError> {
+        while self.state.t < t_end - 1e-12 * t_end.abs().max(1.0) {
+            let dt = self.time_step_limits().dt().min(t_end - self.state.t);
+            self.step_dt(dt)?;
+        }
+        Ok(())
+    }
+
+    /// Re-sort the boundary particles by cell after they moved.
+    pub(crate) fn resort_walls(&mut self) {
+        self.sort_walls();
+    }
+
+    fn sort_walls(&mut self) {
+        let st = &mut self.state;
+        let grid = st.wall_cells.grid.clone();
+        let cells: Vec<u32> = st.wall_pos.iter().map(|&p| grid.cell_index(p)).collect();
+        let mut order = Vec::new();
+        st.wall_cells.sort(&cells, &mut order);
+        let mut t2 = Vec::new();
+        permute(&st.wall_pos, &order, &mut t2);
+        std::mem::swap(&mut st.wall_pos, &mut t2);
+        permute(&st.wall_vel, &order, &mut t2);
+        std::mem::swap(&mut st.wall_vel, &mut t2);
+        permute(&st.wall_acc, &order, &mut t2);
+        std::mem::swap(&mut st.wall_acc, &mut t2);
+        permute(&st.wall_force, &order, &mut t2);
+        std::mem::swap(&mut st.wall_force, &mut t2);
+        let mut t1 = Vec::new();
+        permute(&st.wall_vol, &order, &mut t1);
+        st.wall_vol = t1;
+        let mut tb = Vec::new();
+        permute(&st.wall_body, &order, &mut tb);
+        st.wall_body = tb;
+        let mut to = Vec::new();
+        permute(&st.wall_original, &order, &mut to);
+        st.wall_original = to;
+    }
+
+    /// Buffer transitions, spawning and deletion, then the counting sort of the moving set.
+    fn sort_moving(&mut self, t: f64) {
+        let st = &mut self.state;
+        let sc = &mut self.scratch;
+        let grid = st.cells.grid.clone();
+        if let Some(ob) = self.open {
+            let n = st.pos.len();
+            let mut spawn: Vec<usize> = Vec::new();
+            for i in 0..n {
+                let x = st.pos[i][0];
+                match st.kind[i] {
+                    ParticleKind::Inflow => {
+                        if x >= ob.inlet_x {
+                            st.kind[i] = ParticleKind::Fluid;
+                            st.mass_through_inlet += self.mass;
+                            spawn.push(i);
+                        }
+                    }
+                    ParticleKind::Fluid => {
+                        if x >= ob.outlet_x {
+                            st.kind[i] = ParticleKind::Outflow;
+                            st.mass_through_outlet += self.mass;
+                        }
+                    }
+                    ParticleKind::Outflow => {
+                        if x < ob.outlet_x {
+                            st.kind[i] = ParticleKind::Fluid;
+                            st.mass_through_outlet -= self.mass;
+                        }
+                    }
+                }
+            }
+            for &i in &spawn {
+                let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
+                st.pos.push(p);
+                st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
+                st.rho.push(st.rho[i]);
+                st.drho.push(0.0);
+                st.visc_norm.push(1.0);
+                st.grad_norm.push(1.0);
+                st.kind.push(ParticleKind::Inflow);
+                st.mass_in += self.mass;
+            }
+        }
+        sc.cells.clear();
+        sc.cells.reserve(st.pos.len());
+        for i in 0..st.pos.len() {
+            let x = st.pos[i][0];
+            let drop = match (self.open, st.kind[i]) {
+                (Some(ob), ParticleKind::Outflow) if x >= ob.outlet_x + ob.buffer_length => {
+                    st.mass_out += self.mass;
+                    true
+                }
+                (Some(ob), ParticleKind::Fluid) if x < ob.inlet_x => {
+                    st.mass_backflow += self.mass;
+                    true
+                }
+                _ => false,
+            };
+            sc.cells.push(if drop {
+                DROP
+            } else {
+                grid.cell_index(st.pos[i])
+            });
+        }
+        st.cells.sort(&sc.cells, &mut sc.order);
+        let order = &sc.order;
+        permute(&st.pos, order, &mut sc.tmp2);
+        std::mem::swap(&mut st.pos, &mut sc.tmp2);
+        permute(&st.vel, order, &mut sc.tmp2);
+        std::mem::swap(&mut st.vel, &mut sc.tmp2);
+        permute(&st.rho, order, &mut sc.tmp1);
+        std::mem::swap(&mut st.rho, &mut sc.tmp1);
+        permute(&st.drho, order, &mut sc.tmp1);
+        std::mem::swap(&mut st.drho, &mut sc.tmp1);
+        permute(&st.visc_norm, order, &mut sc.tmp1);
+        std::mem::swap(&mut st.visc_norm, &mut sc.tmp1);
+        permute(&st.grad_norm, order, &mut sc.tmp1);
+        std::mem::swap(&mut st.grad_norm, &mut sc.tmp1);
+        let mut kind = Vec::with_capacity(order.len());
+        kind.extend(order.iter().map(|&o| st.kind[o as usize]));
+        st.kind = kind;
+        st.cell_of.clear();
+        st.cell_of
+            .extend(order.iter().map(|&o| sc.cells[o as usize]));
+    }
+
+    /// Zeroth-order (Shepard) extrapolation into the buffers from ghost points mirrored across
+    /// the interfaces (Tafuni, Domínguez, Vacondio, Crespo, CMAME 342 (2018) 604): inflow
+    /// particles take the fluid density, outflow particles the fluid velocity (and p = 0).
+    fn extrapolate_buffers(&mut self) {
+        let Some(ob) = self.open else { return };
+        let st = &mut self.state;
+        let kernel = self.kernel;
+        let support2 = kernel.support_radius().powi(2);
+        let rho0 = self.params.rho0;
+        let pos = &st.pos;
+        let kind = &st.kind;
+        let cells = &st.cells;
+        let rho_in = &st.rho;
+        let vel_in = &st.vel;
+        let updates: Vec<(usize, f64, [f64; 2])> = (0..pos.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .filter_map(|i| {
+                let (ghost, inflow) = match kind[i] {
+                    ParticleKind::Fluid => return None,
+                    ParticleKind::Inflow => ([2.0 * ob.inlet_x - pos[i][0], pos[i][1]], true),
+                    ParticleKind::Outflow => ([2.0 * ob.outlet_x - pos[i][0], pos[i][1]], false),
+                };
+                let mut sw = 0.0;
+                let mut srho = 0.0;
+                let mut sv = [0.0; 2];
+                for r in cells.ranges_at(ghost).as_slice() {
+                    for j in r.start as usize..r.end as usize {
+                        if kind[j] != ParticleKind::Fluid {
+                            continue;
+                        }
+                        let d = [ghost[0] - pos[j][0] - r.shift_x, ghost[1] - pos[j][1]];
+                        let r2 = d[0] * d[0] + d[1] * d[1];
+                        if r2 < support2 {
+                            let w = kernel.w(r2.sqrt()) / rho_in[j];
+                            sw += w;
+                            srho += w * rho_in[j];
+                            sv[0] += w * vel_in[j][0];
+                            sv[1] += w * vel_in[j][1];
+                        }
+                    }
+                }
+                if sw <= 0.0 {
+                    return Some((i, rho0, if inflow { vel_in[i] } else { [0.0; 2] }));
+                }
+                if inflow {
+                    Some((i, srho / sw, vel_in[i]))
+                } else {
+                    Some((i, rho0, [sv[0] / sw, sv[1] / sw]))
+                }
+            })
+            .collect();
+        for (i, rho, v) in updates {
+            st.rho[i] = rho;
+            st.vel[i] = v;
+        }
+    }
+
+    fn view(&self) -> View<'_, K> {
+        let st = &self.state;
+        View {
+            kernel: self.kernel,
+            c: self.coeffs,
+            cells: &st.cells,
+            cell_of: &st.cell_of,
+            pos: &st.pos,
+            vel: &st.vel,
+            rho: &st.rho,
+            p: &self.scratch.p,
+            vol: &self.scratch.vol,
+            kind: &st.kind,
+            visc_norm: &st.visc_norm,
+            grad_norm: &st.grad_norm,
+            wall_cells: &st.wall_cells,
+            wall_pos: &st.wall_pos,
+            wall_vel: &st.wall_vel,
+            wall_acc: &st.wall_acc,
+            wall_vol: &st.wall_vol,
+        }
+    }
+
+    fn update_pressure_and_volume(&mut self) {
+        let c0sq = self.params.sound_speed * self.params.sound_speed;
+        let rho0 = self.params.rho0;
+        let m = self.mass;
+        let sc = &mut self.scratch;
+        let rho = &self.state.rho;
+        sc.p.clear();
+        sc.p.par_extend(
+            rho.par_iter()
+                .with_min_len(4096)
+                .map(|&r| c0sq * (r - rho0)),
+        );
+        sc.vol.clear();
+        sc.vol
+            .par_extend(rho.par_iter().with_min_len(4096).map(|&r| m / r));
+    }
+
+    fn drift(&mut self, half_dt: f64) {
+        let grid = self.state.cells.grid.clone();
+        let st = &mut self.state;
+        st.pos
+            .par_iter_mut()
+            .zip(st.vel.par_iter())
+            .with_min_len(4096)
+            .for_each(|(x, v)| {
+                *x = grid.wrap([x[0] + half_dt * v[0], x[1] + half_dt * v[1]]);
+            });
+    }
+
+    /// One step of size `dt` [s].
+    pub fn step_dt(&mut self, dt: f64) -> Result<StepInfo, SphError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SphError::BlowUp {
+                time: self.state.t,
+                step: self.state.step,
+                x: f64::NAN,
+                y: f64::NAN,
+                quantity: format!("non-positive or non-finite time step {dt}"),
+            });
+        }
+        let pool = self.pool.clone();
+        pool.install(|| self.step_inner(dt))
+    }
+
+    fn step_inner(&mut self, dt: f64) -> Result<StepInfo, SphError> {
+        let t0 = self.state.t;
+        let half = 0.5 * dt;
+        // 1. half density step, half drift
+        {
+            let st = &mut self.state;
+            st.rho
+                .par_iter_mut()
+                .zip(st.drho.par_iter())
+                .with_min_len(4096)
+                .for_each(|(r, d)| *r += half * d);
+        }
+        self.drift(half);
+        if self
+            .driven
+            .apply(&mut self.state, &self.body_ranges, t0 + half)
+        {
+            self.sort_walls();
+        }
+        self.sort_moving(t0 + half);
+        self.extrapolate_buffers();
+        self.update_pressure_and_volume();
+
+        // 2. momentum, body forces, kick
+        let n = self.state.pos.len();
+        let mut acc = std::mem::take(&mut self.scratch.acc);
+        acc.resize(n, [0.0; 2]);
+        self.view().momentum(&mut acc);
+        let tracked: Vec<bool> = self
+            .state
+            .wall_body
+            .iter()
+            .map(|&b| self.bodies[b as usize].track_force)
+            .collect();
+        let mut wf = std::mem::take(&mut self.state.wall_force);
+        wf.resize(self.state.wall_pos.len(), [0.0; 2]);
+        self.view().wall_forces(&tracked, &mut wf);
+        self.state.wall_force = wf;
+        let mut bf = vec![[0.0; 2]; self.bodies.len()];
+        for (k, f) in self.state.wall_force.iter().enumerate() {
+            let b = self.state.wall_body[k] as usize;
+            bf[b][0] += f[0];
+            bf[b][1] += f[1];
+        }
+        self.state.body_force = bf;
+        if let Some(accu) = self.accumulator.as_mut() {
+            accu.duration += dt;
+            for (k, f) in self.state.wall_force.iter().enumerate() {
+                let o = self.state.wall_original[k] as usize;
+                accu.wall_impulse[o][0] += f[0] * dt;
+                accu.wall_impulse[o][1] += f[1] * dt;
+            }
+            for (b, f) in self.state.body_force.iter().enumerate() {
+                accu.body_impulse[b][0] += f[0] * dt;
+                accu.body_impulse[b][1] += f[1] * dt;
+            }
+        }
+        let t1 = t0 + dt;
+        {
+            let inflow = self.open.map(|o| o.inflow);
+            let st = &mut self.state;
+            let kind = &st.kind;
+            let pos = &st.pos;
+            st.vel
+                .par_iter_mut()
+                .zip(acc.par_iter())
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(|(i, (v, a))| match kind[i] {
+                    ParticleKind::Fluid => {
+                        v[0] += dt * a[0];
+                        v[1] += dt * a[1];
+                    }
+                    ParticleKind::Inflow => {
+                        if let Some(inf) = inflow {
+                            *v = [inf.velocity(pos[i][1], t1), 0.0];
+                        }
+                    }
+                    ParticleKind::Outflow => {}
+                });
+            st.max_acc = acc
+                .par_iter()
+                .zip(kind.par_iter())
+                .with_min_len(4096)
+                .map(|(a, &k)| {
+                    if k == ParticleKind::Fluid {
+                        a[0].hypot(a[1])
+                    } else {
+                        0.0
+                    }
+                })
+                .reduce(|| 0.0, f64::max);
+        }
+        self.scratch.acc = acc;
+
+        // 3. second half drift, continuity, shifting
+        self.drift(half);
+        // driven bodies move by much less than a cell per half step: update in place
+        self.driven.apply(&mut self.state, &self.body_ranges, t1);
+        let grad = if self.coeffs.antuono {
+            let mut g = std::mem::take(&mut self.scratch.grad_rho);
+            g.resize(n, [0.0; 2]);
+            self.view().density_gradient(&mut g);
+            Some(g)
+        } else {
+            None
+        };
+        let mut drho = std::mem::take(&mut self.state.drho);
+        let mut shift = std::mem::take(&mut self.scratch.shift);
+        let mut norm = std::mem::take(&mut self.scratch.tmp2);
+        drho.resize(n, 0.0);
+        shift.resize(n, [0.0; 2]);
+        norm.resize(n, [1.0; 2]);
+        self.view()
+            .continuity(grad.as_deref(), &mut drho, &mut shift, &mut norm);
+        if let Some(g) = grad {
+            self.scratch.grad_rho = g;
+        }
+        self.state.drho = drho;
+        self.state.grad_norm.clear();
+        self.state.grad_norm.extend(norm.iter().map(|x| x[0]));
+        self.state.visc_norm.clear();
+        self.state.visc_norm.extend(norm.iter().map(|x| x[1]));
+        self.scratch.tmp2 = norm;
+        {
+            let h = self.kernel.smoothing_length();
+            let shifting = self.params.shifting;
+            let dxp = self.params.dx;
+            let u_ref = self.params.u_ref;
+            let open = self.open;
+            let grid = self.state.cells.grid.clone();
+            let st = &mut self.state;
+            let kind = &st.kind;
+            let drho = &st.drho;
+            st.rho
+                .par_iter_mut()
+                .zip(drho.par_iter())
+                .with_min_len(4096)
+                .for_each(|(r, d)| *r += half * d);
+            if let Some(s) = shifting {
+                let c = s.coefficient * dt * u_ref * (2.0 * h).powi(2) / (2.0 * dxp);
+                let max_shift = s.max_shift_over_dx * dxp;
+                let margin = 2.0 * h;
+                st.pos
+                    .par_iter_mut()
+                    .zip(shift.par_iter())
+                    .enumerate()
+                    .with_min_len(4096)
+                    .for_each(|(i, (x, sum))| {
+                        if kind[i] != ParticleKind::Fluid {
+                            return;
+                        }
+                        if let Some(ob) = open
+                            && (x[0] < ob.inlet_x + margin || x[0] > ob.outlet_x - margin)
+                        {
+                            return;
+                        }
+                        let d = particle_shifting::shift(*sum, c, max_shift);
+                        *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
+                    });
+            }
+            st.max_speed = st
+                .vel
+                .par_iter()
+                .with_min_len(4096)
+                .map(|v| v[0].hypot(v[1]))
+                .reduce(|| 0.0, f64::max);
+        }
+        self.scratch.shift = shift;
+        self.state.t = t1;
+        self.state.step += 1;
+        self.state.last_dt = dt;
+        self.check(dt).map(|_| StepInfo { dt, t: t1 })
+    }
+
+    /// Laplacian normalisation of the initial state (a continuity pass whose dρ/dt is dropped).
+    fn init_normalisation(&mut self) {
+        self.update_pressure_and_volume();
+        let n = self.state.pos.len();
+        let mut d = vec![0.0; n];
+        let mut s = vec![[0.0; 2]; n];
+        let mut c = vec![[1.0; 2]; n];
+        let pool = self.pool.clone();
+        pool.install(|| self.view().continuity(None, &mut d, &mut s, &mut c));
+        self.state.grad_norm = c.iter().map(|x| x[0]).collect();
+        self.state.visc_norm = c.iter().map(|x| x[1]).collect();
+    }
+
+    /// Blow-up checks on the state after a step.
+    fn check(&self, dt: f64) -> Result<(), SphError> {
+        let st = &self.state;
+        let p = &self.params;
+        let h = self.kernel.smoothing_length();
+        let conf = &self.confinement;
+        let c0 = p.sound_speed;
+        let bad = (0..st.pos.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .find_map_first(|i| {
+                let x = st.pos[i];
+                let v = st.vel[i];
+                let rho = st.rho[i];
+                if !(x[0].is_finite() && x[1].is_finite() && v[0].is_finite() && v[1].is_finite() && rho.is_finite()) {
+                    return Some((i, "non-finite position, velocity or density".to_string()));
+                }
+                let speed = v[0].hypot(v[1]);
+                let courant = (c0 + speed) * dt / h;
+                if courant > p.max_courant {
+                    return Some((
+                        i,
+                        format!(
+                            "acoustic CFL violated: (c0 + |v|) Δt/h = {courant:.3} > {} (|v| = {speed:.4} m/s, Δt = {dt:.3e} s)",
+                            p.max_courant
+                        ),
+                    ));
+                }
+                if st.kind[i] != ParticleKind::Fluid {
+                    return None;
+                }
+                let dev = rho / p.rho0 - 1.0;
+                if dev.abs() > p.max_density_deviation {
+                    return Some((
+                        i,
+                        format!(
+                            "density ρ = {rho:.3} kg/m³ (p = {:.1} Pa), |ρ/ρ0 − 1| = {:.3} > {}",
+                            c0 * c0 * (rho - p.rho0),
+                            dev.abs(),
+                            p.max_density_deviation
+                        ),
+                    ));
+                }
+                if x[1] < conf.y.0 || x[1] > conf.y.1 {
+                    return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{}, {}])", x[1], conf.y.0, conf.y.1)));
+                }
+                if let Some((a, b)) = conf.x
+                    && (x[0] < a || x[0] > b)
+                {
+                    return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a}, {b}])", x[0])));
+                }
+                for o in &conf.obstacles {
+                    let d = o.signed_distance(x);
+                    if d < 0.0 {
+                        return Some((i, format!("fluid particle entered a solid body (signed distance {d:.3e} m)")));
+                    }
+                }
+                None
+            });
+        match bad {
+            None => Ok(()),
+            Some((i, quantity)) => Err(SphError::BlowUp {
+                time: st.t,
+                step: st.step,
+                x: st.pos[i][0],
+                y: st.pos[i][1],
+                quantity,
+            }),
+        }
+    }
+
+    /// Whether body `b` is driven from outside.
+    pub fn is_driven(&self, b: usize) -> bool {
+        self.bodies.get(b).map(|x| x.motion) == Some(BodyMotion::Driven)
+    }
+
+    /// Total mass of fluid particles [kg/m].
+    pub fn fluid_mass(&self) -> f64 {
+        self.fluid_count() as f64 * self.mass
+    }
+
+    /// Kinetic energy of the fluid particles ½ Σ m |v|² [J/m].
+    pub fn kinetic_energy(&self) -> f64 {
+        let st = &self.state;
+        st.vel
+            .iter()
+            .zip(&st.kind)
+            .filter(|(_, k)| **k == ParticleKind::Fluid)
+            .map(|(v, _)| 0.5 * self.mass * (v[0] * v[0] + v[1] * v[1]))
+            .sum()
+    }
+
+    /// Accelerations of the last momentum pass (sorted order; zero for buffers) [m/s²].
+    pub fn last_accelerations(&self) -> &[[f64; 2]] {
+        &self.scratch.acc
+    }
+
+    /// Evaluate the momentum pass on the current state without advancing: per-particle fluid
+    /// forces m a (gravity excluded) and the forces on every boundary particle. For tests of
+    /// conservation.
+    pub fn evaluate_forces(&mut self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        self.update_pressure_and_volume();
+        let n = self.state.pos.len();
+        let mut acc = vec![[0.0; 2]; n];
+        let all = vec![true; self.state.wall_pos.len()];
+        let mut wf = vec![[0.0; 2]; self.state.wall_pos.len()];
+        let g = self.params.gravity;
+        let m = self.mass;
+        self.pool.install(|| {
+            self.view().momentum(&mut acc);
+            self.view().wall_forces(&all, &mut wf);
+        });
+        let f = acc
+            .iter()
+            .map(|a| [m * (a[0] - g[0]), m * (a[1] - g[1])])
+            .collect();
+        (f, wf)
+    }
+
+    /// Mutable access to the moving particles' velocities (tests and initial conditions).
+    pub fn velocities_mut(&mut self) -> &mut [[f64; 2]] {
+        &mut self.state.vel
+    }
+}

@@ -1,0 +1,181 @@
+//! Fast physics tests of the fluid core: conservation, still water, Poiseuille flow.
+
+use fluid_sph::FluidSolver;
+use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
+use fluid_sph::params::{FluidParams, ShiftingParams};
+use fluid_sph::scene::{ParticleKind, Scene};
+
+fn rng(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *seed;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+}
+
+fn closed_box(width: f64, height: f64, params: &FluidParams) -> Scene {
+    let geom = ChannelGeometry {
+        length: width,
+        height,
+        cylinder: None,
+        plate: None,
+        ends: ChannelEnds::Closed,
+    };
+    Scene::channel(&geom, params).unwrap()
+}
+
+/// Σ of all pair forces (fluid–fluid and fluid–wall, pressure + viscous) vanishes to round-off
+/// on a disordered particle set with random velocities and densities (TIC off: it is the only
+/// non-conservative term, by design).
+#[test]
+fn pair_forces_sum_to_zero() {
+    let params = FluidParams {
+        dx: 0.01,
+        tensile_instability_control: false,
+        nu: 1e-2,
+        ..FluidParams::default()
+    };
+    let mut scene = closed_box(0.2, 0.1, &params);
+    let mut seed = 3;
+    for (p, (v, r)) in scene
+        .pos
+        .iter_mut()
+        .zip(scene.vel.iter_mut().zip(scene.rho.iter_mut()))
+    {
+        p[0] += 0.3 * params.dx * rng(&mut seed);
+        p[1] += 0.3 * params.dx * rng(&mut seed);
+        *v = [rng(&mut seed), rng(&mut seed)];
+        *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
+    }
+    let mut solver = FluidSolver::new(scene, params).unwrap();
+    let (ff, wf) = solver.evaluate_forces();
+    let mut sum = [0.0; 2];
+    let mut mag = 0.0;
+    for f in ff.iter().chain(&wf) {
+        sum[0] += f[0];
+        sum[1] += f[1];
+        mag += f[0].abs() + f[1].abs();
+    }
+    let wall_total: f64 = wf.iter().map(|f| f[0].abs() + f[1].abs()).sum();
+    assert!(
+        wall_total > 1e-3 * mag,
+        "walls must take part: {wall_total} vs {mag}"
+    );
+    assert!(
+        sum[0].abs() < 1e-13 * mag && sum[1].abs() < 1e-13 * mag,
+        "Σ f = {sum:?}, Σ|f| = {mag}"
+    );
+}
+
+/// Still fluid in a closed box without gravity stays still (from a disordered start the
+/// particles settle, but velocities stay tiny).
+#[test]
+fn still_box_without_gravity() {
+    let params = FluidParams {
+        dx: 0.01,
+        u_ref: 1.0,
+        sound_speed: 10.0,
+        ..FluidParams::default()
+    };
+    let scene = closed_box(0.2, 0.2, &params);
+    let mut solver = FluidSolver::new(scene, params).unwrap();
+    for _ in 0..300 {
+        solver.step().unwrap();
+    }
+    let vmax = solver.state().max_speed;
+    assert!(vmax < 1e-10, "max speed {vmax}");
+}
+
+/// Hydrostatic water column (Antuono diffusion, no shifting: with gravity the shifting drives a
+/// slow spurious near-wall drift, see docs/validation.md): after the start-up acoustic transient
+/// has decayed (2 s ≈ 140 acoustic crossings) the spurious velocities are below 0.5 % of √(gH),
+/// no particle approached the bottom closer than Δx/4, and the bottom pressure is ρ0 g H within
+/// 3 %.
+#[test]
+fn hydrostatic_box_stays_still() {
+    let g: f64 = 9.81;
+    let height: f64 = 0.2;
+    let params = FluidParams {
+        dx: 0.01,
+        u_ref: (g * height).sqrt(),
+        sound_speed: 10.0 * (g * height).sqrt(),
+        gravity: [0.0, -g],
+        density_diffusion: fluid_sph::params::DensityDiffusion::Antuono { delta: 0.1 },
+        shifting: None,
+        ..FluidParams::default()
+    };
+    let mut scene = closed_box(0.2, height, &params);
+    scene.set_hydrostatic(&params, height);
+    let mut solver = FluidSolver::new(scene, params.clone()).unwrap();
+    solver.advance_to(2.0).unwrap();
+    let st = solver.state();
+    let vmax = st.vel.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
+    let scale = (g * height).sqrt();
+    assert!(vmax < 0.005 * scale, "max speed {vmax} vs √(gH) = {scale}");
+    let ymin = st.pos.iter().map(|p| p[1]).fold(1.0, f64::min);
+    assert!(ymin > 0.25 * params.dx, "lowest particle at y = {ymin}");
+    let bottom: Vec<f64> = st
+        .pos
+        .iter()
+        .zip(&st.rho)
+        .filter(|(p, _)| p[1] < params.dx)
+        .map(|(_, &r)| solver.pressure_of(r))
+        .collect();
+    let p_bottom = bottom.iter().sum::<f64>() / bottom.len() as f64;
+    let expected = 1000.0 * g * (height - 0.5 * params.dx);
+    assert!(
+        (p_bottom / expected - 1.0).abs() < 0.03,
+        "bottom pressure {p_bottom} vs {expected}"
+    );
+}
+
+/// Body-force driven Poiseuille flow in a periodic channel reaches the parabolic profile
+/// u(y) = g y (H − y)/(2ν) within 2 % of its peak.
+#[test]
+fn poiseuille_profile() {
+    let height = 1.0;
+    let nu = 0.1;
+    let u_max = 1.0;
+    let g = 8.0 * nu * u_max / (height * height);
+    let params = FluidParams {
+        dx: 0.05,
+        rho0: 1000.0,
+        nu,
+        u_ref: u_max,
+        sound_speed: 10.0 * u_max,
+        gravity: [g, 0.0],
+        shifting: Some(ShiftingParams::default()),
+        ..FluidParams::default()
+    };
+    let geom = ChannelGeometry {
+        length: 0.4,
+        height,
+        cylinder: None,
+        plate: None,
+        ends: ChannelEnds::Periodic,
+    };
+    let scene = Scene::channel(&geom, &params).unwrap();
+    let mut solver = FluidSolver::new(scene, params.clone()).unwrap();
+    solver.advance_to(8.0).unwrap();
+    let st = solver.state();
+    let nrow = (height / params.dx).round() as usize;
+    let mut sum = vec![0.0; nrow];
+    let mut cnt = vec![0usize; nrow];
+    for ((p, v), k) in st.pos.iter().zip(&st.vel).zip(&st.kind) {
+        assert_eq!(*k, ParticleKind::Fluid);
+        let r = ((p[1] / params.dx).floor() as usize).min(nrow - 1);
+        sum[r] += v[0];
+        cnt[r] += 1;
+    }
+    let mut worst: f64 = 0.0;
+    for r in 0..nrow {
+        let y = (r as f64 + 0.5) * params.dx;
+        let exact = g * y * (height - y) / (2.0 * nu);
+        let sph = sum[r] / cnt[r].max(1) as f64;
+        worst = worst.max((sph - exact).abs() / u_max);
+        eprintln!("y = {y:.3}: sph {sph:.5} exact {exact:.5}");
+    }
+    eprintln!("worst Poiseuille error {worst:.4} of u_max");
+    assert!(worst < 0.02, "worst profile error {worst} of u_max");
+}
