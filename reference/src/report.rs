@@ -1,0 +1,1067 @@
+//! `fsi report RUN_DIR`: measure the probes of a run, compare with the Featflow finest rows,
+//! update summary.json and write report.md and the plots.
+//!
+//! Measurement: each probe column (u_x(A), u_y(A), drag, lift) is analysed as the benchmark
+//! defines it: periodic cases over the last full period ([`crate::analysis::last_full_period`],
+//! each quantity with its own crossings, so u_x and drag get their own doubled frequency);
+//! steady cases by the settled value over the trailing [`MeasureOptions::steady_window_fraction`]
+//! of the run ([`crate::analysis::settled`]). Whether a run is steady or periodic follows from
+//! the case name when it is a benchmark case (CSM1/2, CFD1/2, FSI1 steady; CSM3, CFD3, FSI2/3
+//! periodic), else from the u_y(A) series ([`crate::analysis::detect_kind`]), unless fixed by
+//! [`MeasureOptions::kind`].
+
+use crate::analysis::{
+    self, PeriodOptions, PeriodStats, SignalKind, SteadyStats, TimeSeries, detect_kind,
+};
+use crate::data::{featflow_series, featflow_series_info};
+use crate::plot::{Color, Figure, Line, LineStyle, PlotError};
+use crate::rundir::{
+    CASE_FILE, PROBES_FILE, Probes, ProbesError, REPORT_FILE, RunDir, RunDirError, SUMMARY_FILE,
+    write_atomic,
+};
+use crate::summary::{Comparison, Deviation, Measured, ReferenceSection, Summary};
+use crate::table::{Quantity, RefValue, ReferenceTable};
+use serde_json::{Map, Value, json};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Benchmark cases that settle to a steady state.
+pub const STEADY_CASES: [&str; 5] = ["csm1", "csm2", "cfd1", "cfd2", "fsi1"];
+/// Benchmark cases that oscillate periodically.
+pub const PERIODIC_CASES: [&str; 4] = ["csm3", "cfd3", "fsi2", "fsi3"];
+
+/// The kind of a benchmark case by name (case-insensitive); `None` for other scenes.
+pub fn case_kind(case: &str) -> Option<SignalKind> {
+    let c = case.to_ascii_lowercase();
+    if STEADY_CASES.contains(&c.as_str()) {
+        Some(SignalKind::Steady)
+    } else if PERIODIC_CASES.contains(&c.as_str()) {
+        Some(SignalKind::Periodic)
+    } else {
+        None
+    }
+}
+
+/// How to choose between steady and periodic analysis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KindChoice {
+    /// From the case name, else detected from the u_y(A) (or first available) series.
+    #[default]
+    Auto,
+    /// Force steady analysis.
+    Steady,
+    /// Force periodic analysis.
+    Periodic,
+}
+
+/// Knobs of the measurement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasureOptions {
+    /// Steady or periodic (default: auto).
+    pub kind: KindChoice,
+    /// Options of the last-full-period analysis.
+    pub period: PeriodOptions,
+    /// Trailing fraction of the run's time span over which a steady value is averaged, in
+    /// (0, 1]. Default 0.1 (the last 10 %).
+    pub steady_window_fraction: f64,
+}
+
+impl Default for MeasureOptions {
+    fn default() -> Self {
+        Self {
+            kind: KindChoice::Auto,
+            period: PeriodOptions::default(),
+            steady_window_fraction: 0.1,
+        }
+    }
+}
+
+/// The measurement of one quantity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuantityResult {
+    /// Which quantity.
+    pub quantity: Quantity,
+    /// The probe series it was measured from (SI units).
+    pub series: TimeSeries,
+    /// The measured value (`None` when the analysis failed: see `error`).
+    pub measured: Option<Measured>,
+    /// Details of a periodic analysis.
+    pub period: Option<PeriodStats>,
+    /// Details of a steady analysis.
+    pub steady: Option<SteadyStats>,
+    /// The reference row used (Featflow finest), if the case has one for this quantity.
+    pub reference: Option<RefValue>,
+    /// The comparison with it.
+    pub comparison: Option<Comparison>,
+    /// Why the analysis failed.
+    pub error: Option<String>,
+}
+
+/// The measurements of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurements {
+    /// Case name as given.
+    pub case: String,
+    /// The analysis kind used.
+    pub kind: SignalKind,
+    /// Where the kind came from: `option`, `case` or `detected`.
+    pub kind_source: &'static str,
+    /// One entry per probe column present (benchmark order).
+    pub quantities: Vec<QuantityResult>,
+    /// Last probe time [s].
+    pub sim_time_s: Option<f64>,
+}
+
+impl Measurements {
+    /// Measures the probe columns of a run of `case` and compares them with the Featflow
+    /// finest rows (see the module docs). Columns that are absent or empty are skipped; an
+    /// analysis failure is recorded in [`QuantityResult::error`], never replaced by a value.
+    pub fn from_probes(probes: &Probes, case: &str, opts: &MeasureOptions) -> Measurements {
+        let series: Vec<(Quantity, TimeSeries)> = Quantity::ALL
+            .iter()
+            .filter_map(|q| probes.series(q.column()).map(|s| (*q, s)))
+            .collect();
+        let (kind, kind_source) = match opts.kind {
+            KindChoice::Steady => (SignalKind::Steady, "option"),
+            KindChoice::Periodic => (SignalKind::Periodic, "option"),
+            KindChoice::Auto => match case_kind(case) {
+                Some(k) => (k, "case"),
+                None => {
+                    let probe = series
+                        .iter()
+                        .find(|(q, _)| *q == Quantity::UyA)
+                        .or(series.first());
+                    let k = probe.map_or(SignalKind::Steady, |(_, s)| detect_kind(s, &opts.period));
+                    (k, "detected")
+                }
+            },
+        };
+        let table = ReferenceTable::embedded().ok();
+        let quantities = series
+            .into_iter()
+            .map(|(q, ts)| {
+                let reference = table.and_then(|t| t.finest(case, q)).cloned();
+                measure_one(q, ts, kind, reference, opts)
+            })
+            .collect();
+        Measurements {
+            case: case.to_string(),
+            kind,
+            kind_source,
+            quantities,
+            sim_time_s: probes.last_time(),
+        }
+    }
+
+    /// [`Measurements::from_probes`] on probes.csv text.
+    pub fn from_probes_csv(
+        text: &str,
+        case: &str,
+        opts: &MeasureOptions,
+    ) -> Result<Measurements, ProbesError> {
+        Ok(Self::from_probes(&Probes::parse(text)?, case, opts))
+    }
+
+    /// The result of `q`, if its column was present.
+    pub fn get(&self, q: Quantity) -> Option<&QuantityResult> {
+        self.quantities.iter().find(|r| r.quantity == q)
+    }
+
+    /// The comparisons, laid out as summary.json's `reference` key.
+    pub fn reference_section(&self) -> ReferenceSection {
+        let mut r = ReferenceSection::default();
+        for q in &self.quantities {
+            if let Some(c) = &q.comparison {
+                r.set(q.quantity, c.clone());
+            }
+        }
+        r
+    }
+
+    /// Per-quantity analysis details for summary.json's extra key `analysis`.
+    pub fn analysis_json(&self) -> Value {
+        let mut per = Map::new();
+        for q in &self.quantities {
+            let v = if let Some(p) = &q.period {
+                json!({
+                    "method": "last full period between upward mid-level crossings",
+                    "t_start": p.t_start, "t_end": p.t_end,
+                    "periods_found": p.n_periods,
+                    "period_spread": p.period_spread,
+                    "amplitude_spread": p.amplitude_spread,
+                    "level": p.level, "band": p.band,
+                })
+            } else if let Some(s) = &q.steady {
+                json!({
+                    "method": "time average over the trailing window",
+                    "t_start": s.t_start, "t_end": s.t_end,
+                    "samples": s.samples,
+                    "rel_range": finite_or_null(s.rel_range()),
+                    "rel_drift": finite_or_null(s.rel_drift()),
+                })
+            } else {
+                json!({ "error": q.error.clone().unwrap_or_default() })
+            };
+            per.insert(q.quantity.column().to_string(), v);
+        }
+        json!({ "kind": self.kind, "kind_source": self.kind_source, "quantities": per })
+    }
+}
+
+fn finite_or_null(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn measure_one(
+    quantity: Quantity,
+    series: TimeSeries,
+    kind: SignalKind,
+    reference: Option<RefValue>,
+    opts: &MeasureOptions,
+) -> QuantityResult {
+    let mut r = QuantityResult {
+        quantity,
+        series,
+        measured: None,
+        period: None,
+        steady: None,
+        reference,
+        comparison: None,
+        error: None,
+    };
+    match kind {
+        SignalKind::Periodic => match analysis::last_full_period(&r.series, &opts.period) {
+            Ok(p) => {
+                r.measured = Some(Measured::Periodic {
+                    mean: p.mean,
+                    amplitude: p.amplitude,
+                    frequency_hz: p.frequency_hz,
+                });
+                r.period = Some(p);
+            }
+            Err(e) => r.error = Some(e.to_string()),
+        },
+        SignalKind::Steady => {
+            if r.series.len() == 1 {
+                // A static solve writes one row: its value is the settled value.
+                r.measured = Some(Measured::Steady(r.series.y[0]));
+            } else {
+                let w = opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * r.series.span();
+                match analysis::settled(&r.series, w) {
+                    Ok(s) => {
+                        r.measured = Some(Measured::Steady(s.value));
+                        r.steady = Some(s);
+                    }
+                    Err(e) => r.error = Some(e.to_string()),
+                }
+            }
+        }
+    }
+    if let (Some(m), Some(rv)) = (&r.measured, &r.reference) {
+        r.comparison = Some(Comparison::new(m, rv));
+    }
+    r
+}
+
+impl Summary {
+    /// Sets `point_a`, `drag`, `lift` and `reference` from `m` (clearing values of quantities
+    /// that were not measured, so a stale number never survives a re-analysis).
+    pub fn set_measurements(&mut self, m: &Measurements) {
+        self.point_a = None;
+        self.drag = None;
+        self.lift = None;
+        for q in &m.quantities {
+            if let Some(v) = q.measured {
+                self.set_measured(q.quantity, v);
+            }
+        }
+        let r = m.reference_section();
+        self.reference = (!r.is_empty()).then_some(r);
+    }
+}
+
+/// Errors of [`report`].
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// The run directory cannot be opened.
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
+    /// probes.csv is missing.
+    #[error("no probes.csv in {0}: nothing to report")]
+    NoProbes(PathBuf),
+    /// probes.csv does not parse.
+    #[error("{path}: {source}")]
+    Probes {
+        /// The file.
+        path: PathBuf,
+        /// The parse error.
+        #[source]
+        source: ProbesError,
+    },
+    /// Neither summary.json nor case.toml names the case.
+    #[error("no case name in {0}: summary.json has no \"case\" and case.toml no name = \"…\"")]
+    NoCaseName(PathBuf),
+    /// case.toml does not parse.
+    #[error("{path}: {message}")]
+    CaseToml {
+        /// The file.
+        path: PathBuf,
+        /// The TOML error.
+        message: String,
+    },
+    /// summary.json exists but is not a JSON object.
+    #[error("{path}: {message}")]
+    SummaryJson {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file cannot be read or written.
+    #[error("{action} {path}: {source}")]
+    Io {
+        /// What was being done.
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A plot failed.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// Options of [`report_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReportOptions {
+    /// Measurement knobs.
+    pub measure: MeasureOptions,
+    /// Plot width [px].
+    pub plot_width: u32,
+    /// Plot height [px].
+    pub plot_height: u32,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        Self {
+            measure: MeasureOptions::default(),
+            plot_width: 960,
+            plot_height: 540,
+        }
+    }
+}
+
+/// What [`report`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportOutcome {
+    /// Case name.
+    pub case: String,
+    /// The measurements.
+    pub measurements: Measurements,
+    /// summary.json (updated).
+    pub summary: PathBuf,
+    /// report.md.
+    pub report: PathBuf,
+    /// The plot files written (SVG and PNG per quantity).
+    pub plots: Vec<PathBuf>,
+}
+
+/// `fsi report RUN_DIR` with default options: see [`report_with`].
+pub fn report(run_dir: &Path) -> Result<ReportOutcome, ReportError> {
+    report_with(run_dir, &ReportOptions::default())
+}
+
+/// Reads the case name (summary.json `case`, else case.toml `name` or `[case] name`) and
+/// probes.csv, measures ([`Measurements::from_probes`]), updates summary.json (keeping all
+/// other keys; creating it with `case` and `sim_time_s` when absent), and writes report.md and
+/// one plot per quantity (`uy_A.svg`/`.png` with the Featflow series aligned on an upward
+/// crossing for FSI2/FSI3; the others against the Featflow table values).
+pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome, ReportError> {
+    let rd = RunDir::open(run_dir)?;
+    let summary_path = rd.file(SUMMARY_FILE);
+    let existing: Option<Value> = if summary_path.exists() {
+        let text = read(&summary_path)?;
+        let v: Value = serde_json::from_str(&text).map_err(|e| ReportError::SummaryJson {
+            path: summary_path.clone(),
+            message: e.to_string(),
+        })?;
+        if !v.is_object() {
+            return Err(ReportError::SummaryJson {
+                path: summary_path,
+                message: "not a JSON object".into(),
+            });
+        }
+        Some(v)
+    } else {
+        None
+    };
+    let case = match existing
+        .as_ref()
+        .and_then(|v| v.get("case"))
+        .and_then(Value::as_str)
+    {
+        Some(c) => c.to_string(),
+        None => case_name_from_toml(&rd.file(CASE_FILE))?
+            .ok_or_else(|| ReportError::NoCaseName(run_dir.to_path_buf()))?,
+    };
+    let probes_path = rd.file(PROBES_FILE);
+    if !probes_path.exists() {
+        return Err(ReportError::NoProbes(run_dir.to_path_buf()));
+    }
+    let probes = Probes::parse(&read(&probes_path)?).map_err(|source| ReportError::Probes {
+        path: probes_path.clone(),
+        source,
+    })?;
+    let m = Measurements::from_probes(&probes, &case, &opts.measure);
+
+    // summary.json: replace the measured keys, keep everything else.
+    let mut obj = match existing {
+        Some(Value::Object(o)) => o,
+        _ => {
+            let mut o = Map::new();
+            o.insert("case".into(), json!(case));
+            if let Some(t) = m.sim_time_s {
+                o.insert("sim_time_s".into(), json!(t));
+            }
+            o
+        }
+    };
+    for k in ["point_a", "drag", "lift", "reference", "analysis"] {
+        obj.remove(k);
+    }
+    let mut point_a = Map::new();
+    for q in &m.quantities {
+        let Some(v) = q.measured else { continue };
+        let v = serde_json::to_value(v).unwrap_or(Value::Null);
+        match q.quantity {
+            Quantity::UxA => {
+                point_a.insert("ux".into(), v);
+            }
+            Quantity::UyA => {
+                point_a.insert("uy".into(), v);
+            }
+            Quantity::Drag => {
+                obj.insert("drag".into(), v);
+            }
+            Quantity::Lift => {
+                obj.insert("lift".into(), v);
+            }
+        }
+    }
+    if !point_a.is_empty() {
+        obj.insert("point_a".into(), Value::Object(point_a));
+    }
+    let r = m.reference_section();
+    if !r.is_empty() {
+        obj.insert(
+            "reference".into(),
+            serde_json::to_value(&r).unwrap_or(Value::Null),
+        );
+    }
+    obj.insert("analysis".into(), m.analysis_json());
+    let text = serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default() + "\n";
+    write_atomic(&summary_path, text.as_bytes())?;
+
+    // Plots.
+    let mut plots = Vec::new();
+    let mut plot_names = Vec::new();
+    for q in &m.quantities {
+        let fig = quantity_figure(q, &m, opts.plot_width, opts.plot_height);
+        let (svg, png) = fig.save(&rd.file(q.quantity.column()))?;
+        plot_names.push((q.quantity, file_name(&svg), file_name(&png)));
+        plots.push(svg);
+        plots.push(png);
+    }
+
+    // report.md.
+    let md = report_markdown(&m, &plot_names);
+    let report_path = rd.file(REPORT_FILE);
+    write_atomic(&report_path, md.as_bytes())?;
+    Ok(ReportOutcome {
+        case,
+        measurements: m,
+        summary: summary_path,
+        report: report_path,
+        plots,
+    })
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+fn read(path: &Path) -> Result<String, ReportError> {
+    std::fs::read_to_string(path).map_err(|source| ReportError::Io {
+        action: "reading",
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The case name in a case.toml: top-level `name = "…"` or `[case] name = "…"`; `Ok(None)`
+/// when the file is absent or has neither.
+pub fn case_name_from_toml(path: &Path) -> Result<Option<String>, ReportError> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = read(path)?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| ReportError::CaseToml {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let name = table
+        .get("name")
+        .and_then(|v| v.as_str())
+        .or_else(|| table.get("case")?.get("name")?.as_str());
+    Ok(name.map(str::to_string))
+}
+
+/// `v` with `n` significant digits (trailing zeros removed when `trim`).
+fn sig(v: f64, n: usize, trim: bool) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    let d = (n as i32 - 1 - e).max(0) as usize;
+    let mut s = format!("{v:.d$}");
+    if trim && s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    s
+}
+
+/// Display unit and factor of a quantity: displacements in mm, forces in N/m.
+fn display_unit(q: Quantity) -> (&'static str, f64) {
+    if q.is_displacement() {
+        ("mm", 1e3)
+    } else {
+        ("N/m", 1.0)
+    }
+}
+
+fn percent(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:+.2} %", 100.0 * x)
+    } else {
+        "–".into()
+    }
+}
+
+/// The comparison as a Markdown table: `quantity | this run | Featflow | rel. error`, one row
+/// per component (mean, amplitude, frequency for periodic quantities; value for steady ones).
+pub fn comparison_table(m: &Measurements) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "| quantity | this run | Featflow | rel. error |");
+    let _ = writeln!(o, "|---|---|---|---|");
+    for q in &m.quantities {
+        let (unit, f) = display_unit(q.quantity);
+        let name = q.quantity.label();
+        let Some(measured) = q.measured else {
+            let why = q.error.as_deref().unwrap_or("not measured");
+            let _ = writeln!(o, "| {name} | not measured: {why} | – | – |");
+            continue;
+        };
+        let refv = q.reference.as_ref().map(RefValue::measured);
+        let rel = q.comparison.as_ref().map(|c| c.rel_error);
+        let cell = |v: Option<f64>, scale: f64, trim: bool| {
+            v.map_or("–".to_string(), |v| sig(v * scale, 5, trim))
+        };
+        match measured {
+            Measured::Steady(v) => {
+                let r = refv.map(|r| r.mean());
+                let e = match rel {
+                    Some(Deviation::Steady(e)) => percent(e),
+                    Some(Deviation::Periodic { mean, .. }) => percent(mean),
+                    None => "–".into(),
+                };
+                let _ = writeln!(
+                    o,
+                    "| {name} [{unit}] | {} | {} | {e} |",
+                    sig(v * f, 5, false),
+                    cell(r, f, true)
+                );
+            }
+            Measured::Periodic {
+                mean,
+                amplitude,
+                frequency_hz,
+            } => {
+                let (rm, ra, rf) = match refv {
+                    Some(Measured::Periodic {
+                        mean,
+                        amplitude,
+                        frequency_hz,
+                    }) => (Some(mean), Some(amplitude), Some(frequency_hz)),
+                    Some(Measured::Steady(v)) => (Some(v), None, None),
+                    None => (None, None, None),
+                };
+                let (em, ea, ef) = match rel {
+                    Some(Deviation::Periodic {
+                        mean,
+                        amplitude,
+                        frequency_hz,
+                    }) => (percent(mean), percent(amplitude), percent(frequency_hz)),
+                    Some(Deviation::Steady(e)) => (percent(e), "–".into(), "–".into()),
+                    None => ("–".into(), "–".into(), "–".into()),
+                };
+                let _ = writeln!(
+                    o,
+                    "| {name} mean [{unit}] | {} | {} | {em} |",
+                    sig(mean * f, 5, false),
+                    cell(rm, f, true)
+                );
+                let _ = writeln!(
+                    o,
+                    "| {name} amplitude [{unit}] | {} | {} | {ea} |",
+                    sig(amplitude * f, 5, false),
+                    cell(ra, f, true)
+                );
+                let _ = writeln!(
+                    o,
+                    "| {name} frequency [Hz] | {} | {} | {ef} |",
+                    sig(frequency_hz, 5, false),
+                    cell(rf, 1.0, true)
+                );
+            }
+        }
+    }
+    o
+}
+
+fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "# Report: {}\n", m.case);
+    let method = match m.kind {
+        SignalKind::Steady => {
+            "Steady values: time average over the trailing window given under the analysis \
+             details."
+        }
+        SignalKind::Periodic => {
+            "Periodic values over the last full period between upward mid-level crossings: \
+             mean = (max+min)/2, amplitude = (max−min)/2, frequency = 1/period \
+             (Turek & Hron 2006)."
+        }
+    };
+    let _ = writeln!(
+        o,
+        "Analysis: **{}** (kind from {}); simulated time {} s. {method}\n",
+        match m.kind {
+            SignalKind::Steady => "steady",
+            SignalKind::Periodic => "periodic",
+        },
+        m.kind_source,
+        m.sim_time_s.map_or("–".into(), |t| sig(t, 6, true)),
+    );
+    let _ = writeln!(o, "## Comparison with Featflow (finest level)\n");
+    o.push_str(&comparison_table(m));
+    o.push('\n');
+    let refs: Vec<String> = m
+        .quantities
+        .iter()
+        .filter_map(|q| {
+            let r = q.reference.as_ref()?;
+            let dt =
+                r.dt.seconds()
+                    .map_or(String::new(), |d| format!(", Δt = {d} s"));
+            Some(format!(
+                "- {}: `{}` level {}{dt}",
+                q.quantity.label(),
+                r.source,
+                r.level
+            ))
+        })
+        .collect();
+    if refs.is_empty() {
+        let _ = writeln!(o, "No Featflow reference exists for case `{}`.\n", m.case);
+    } else {
+        let _ = writeln!(o, "Reference rows used:\n\n{}\n", refs.join("\n"));
+        let _ = writeln!(
+            o,
+            "Relative error e = (this run − Featflow)/Featflow, i.e. this run = Featflow × (1 + e). \
+             Means near zero (u_y, lift in FSI2/FSI3) make large relative errors; their \
+             absolute errors are in summary.json (`reference.*.abs_error`).\n"
+        );
+    }
+    let _ = writeln!(o, "## Analysis details\n");
+    for q in &m.quantities {
+        let (unit, f) = display_unit(q.quantity);
+        if let Some(p) = &q.period {
+            let spread = |x: Option<f64>| x.map_or("–".into(), |v| format!("{:.2} %", 100.0 * v));
+            let _ = writeln!(
+                o,
+                "- {}: last period {}–{} s, {} complete periods found, period spread {} and \
+                 amplitude spread {} over the last {} periods; level {} {unit}, hysteresis ±{} {unit}.",
+                q.quantity.label(),
+                sig(p.t_start, 6, true),
+                sig(p.t_end, 6, true),
+                p.n_periods,
+                spread(p.period_spread),
+                spread(p.amplitude_spread),
+                p.n_periods.min(4),
+                sig(p.level * f, 4, true),
+                sig(p.band * f, 3, true),
+            );
+        } else if let Some(s) = &q.steady {
+            let _ = writeln!(
+                o,
+                "- {}: mean over {}–{} s ({} samples); relative range {:.2e}, relative drift {:.2e}.",
+                q.quantity.label(),
+                sig(s.t_start, 6, true),
+                sig(s.t_end, 6, true),
+                s.samples,
+                s.rel_range(),
+                s.rel_drift(),
+            );
+        } else if let Some(e) = &q.error {
+            let _ = writeln!(o, "- {}: not measured: {e}", q.quantity.label());
+        } else {
+            let _ = writeln!(o, "- {}: single sample (static solve).", q.quantity.label());
+        }
+    }
+    o.push('\n');
+    if !plots.is_empty() {
+        let _ = writeln!(o, "## Plots\n");
+        for (q, svg, png) in plots {
+            let _ = writeln!(o, "![{}]({png})\n\n([SVG]({svg}))\n", q.label());
+        }
+    }
+    o
+}
+
+/// The plot of one quantity over time: the run's series (last three periods for periodic
+/// runs), with the Featflow u_y(A) series aligned on the last upward crossing (FSI2/FSI3), or
+/// the Featflow table value (mean dashed, mean ± amplitude dotted) otherwise.
+pub fn quantity_figure(q: &QuantityResult, m: &Measurements, width: u32, height: u32) -> Figure {
+    let (unit, f) = display_unit(q.quantity);
+    let ts = &q.series;
+    let mut fig = Figure::new(width, height);
+    fig.title = format!("{}: {}", m.case.to_uppercase(), q.quantity.label());
+    fig.x_label = "t [s]".into();
+    fig.y_label = format!("{} [{unit}]", q.quantity.label());
+    if ts.is_empty() {
+        return fig;
+    }
+    let (t0, t1) = match &q.period {
+        Some(p) => {
+            let k = p.cycles.len().saturating_sub(3);
+            (
+                p.cycles.get(k).map_or(p.t_start, |c| c.t_start),
+                ts.t[ts.len() - 1],
+            )
+        }
+        None => (ts.t[0], ts.t[ts.len() - 1]),
+    };
+    let shown = ts.window(t0, t1).scaled(f);
+    fig.x_range = (t1 > t0).then_some((t0, t1));
+    fig.add_line(
+        Line::new(shown.t, shown.y)
+            .label("this run")
+            .color(Color::BLUE)
+            .width(2.0),
+    );
+    let mut has_series = false;
+    if q.quantity == Quantity::UyA
+        && let (Some(info), Some(p)) = (featflow_series_info(&m.case), &q.period)
+        && let Ok(ff) = featflow_series(info.case)
+        && let Ok(ffp) = analysis::last_full_period(&ff, &PeriodOptions::default())
+    {
+        let shift = p.t_end - ffp.t_end;
+        let aligned = ff.shifted(shift).window(t0, t1).scaled(f);
+        if aligned.len() > 1 {
+            has_series = true;
+            fig.title = format!(
+                "{}: u_y(A), aligned on the last upward crossing",
+                m.case.to_uppercase()
+            );
+            fig.add_line(
+                Line::new(aligned.t, aligned.y)
+                    .label(format!(
+                        "Featflow {}, Δt {} s (t shifted {:+.4} s)",
+                        info.level, info.dt_s, shift
+                    ))
+                    .color(Color::BLACK)
+                    .width(1.5)
+                    .style(LineStyle::Dashed),
+            );
+        }
+    }
+    if !has_series && let Some(r) = &q.reference {
+        match r.measured() {
+            Measured::Steady(v) => {
+                fig.add_line(
+                    Line::horizontal(v * f, t0, t1)
+                        .label(format!("Featflow {}: {}", r.level, sig(v * f, 5, true)))
+                        .color(Color::GREY)
+                        .width(1.5)
+                        .style(LineStyle::Dashed),
+                );
+            }
+            Measured::Periodic {
+                mean, amplitude, ..
+            } => {
+                fig.add_line(
+                    Line::horizontal(mean * f, t0, t1)
+                        .label(format!(
+                            "Featflow {}: {} ± {}",
+                            r.level,
+                            sig(mean * f, 5, true),
+                            sig(amplitude * f, 5, true)
+                        ))
+                        .color(Color::GREY)
+                        .width(1.5)
+                        .style(LineStyle::Dashed),
+                );
+                for s in [-1.0, 1.0] {
+                    fig.add_line(
+                        Line::horizontal((mean + s * amplitude) * f, t0, t1)
+                            .color(Color::GREY)
+                            .width(1.5)
+                            .style(LineStyle::Dotted),
+                    );
+                }
+            }
+        }
+    }
+    fig
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rundir::{ProbeRow, RunDir};
+    use crate::summary::RunStatus;
+    use crate::test_util::TempDir;
+    use std::f64::consts::PI;
+
+    /// Writes a synthetic FSI2-like run: u_y = 1.25 mm + 81.6 mm sin(2π 1.93 t), u_x at twice
+    /// the frequency, drag and lift likewise, sampled every 2 ms for 6 s.
+    fn synthetic_fsi2(dir: &Path) -> RunDir {
+        let rd = RunDir::create(dir).unwrap();
+        rd.write_case("name = \"fsi2\"\n[fluid]\ndx = 0.01\n")
+            .unwrap();
+        let mut w = rd.probe_writer(&[]).unwrap();
+        let f = 1.93;
+        for k in 0..=3000 {
+            let t = k as f64 * 2e-3;
+            let ph = 2.0 * PI * f * t;
+            w.write(
+                &ProbeRow {
+                    t,
+                    ux_a: Some(-0.0148 + 0.0127 * (2.0 * ph).cos()),
+                    uy_a: Some(1.25e-3 + 0.0816 * ph.sin()),
+                    drag: Some(215.0 + 77.6 * (2.0 * ph).sin()),
+                    lift: Some(0.6 + 237.8 * ph.sin()),
+                },
+                &[],
+            )
+            .unwrap();
+        }
+        rd
+    }
+
+    #[test]
+    fn report_on_synthetic_fsi2_run() {
+        let tmp = TempDir::new("report-fsi2");
+        let dir = tmp.path().join("run");
+        let rd = synthetic_fsi2(&dir);
+        // An existing summary with extra keys that must survive, and a stale value that must go.
+        let mut s = Summary::new("fsi2", RunStatus::Ok);
+        s.wall_time_s = 3.0;
+        s.extra.insert("fluid_backend".into(), json!("sph"));
+        s.set_measured(Quantity::UxA, Measured::Steady(99.0));
+        rd.write_summary(&s).unwrap();
+
+        let out = report(&dir).unwrap();
+        assert_eq!(out.case, "fsi2");
+        let m = &out.measurements;
+        assert_eq!((m.kind, m.kind_source), (SignalKind::Periodic, "case"));
+        let uy = m.get(Quantity::UyA).unwrap();
+        let Some(Measured::Periodic {
+            mean,
+            amplitude,
+            frequency_hz,
+        }) = uy.measured
+        else {
+            panic!("uy not periodic: {:?}", uy.error)
+        };
+        assert!(
+            (amplitude - 0.0816).abs() / 0.0816 < 1e-4,
+            "amp {amplitude}"
+        );
+        assert!((mean - 1.25e-3).abs() < 1e-6, "mean {mean}");
+        assert!(
+            (frequency_hz - 1.93).abs() / 1.93 < 1e-4,
+            "f {frequency_hz}"
+        );
+        let Some(Measured::Periodic { frequency_hz, .. }) = m.get(Quantity::Drag).unwrap().measured
+        else {
+            panic!()
+        };
+        assert!(
+            (frequency_hz - 3.86).abs() / 3.86 < 1e-3,
+            "drag f {frequency_hz}"
+        );
+
+        // summary.json: measured keys replaced, others kept, reference present.
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out.summary).unwrap()).unwrap();
+        assert_eq!(v["fluid_backend"], "sph");
+        assert_eq!(v["wall_time_s"], 3.0);
+        assert!(v["point_a"]["ux"]["amplitude"].is_f64());
+        assert!(v["point_a"]["uy"]["frequency_hz"].is_f64());
+        let rel = v["reference"]["point_a"]["uy"]["rel_error"]["amplitude"]
+            .as_f64()
+            .unwrap();
+        assert!(rel.abs() < 1e-3, "rel {rel}");
+        assert_eq!(v["reference"]["drag"]["value"]["mean"], 215.06);
+        assert!(Summary::from_json(&v.to_string()).is_ok());
+
+        // report.md has the table with all quantities; plots exist.
+        let md = std::fs::read_to_string(&out.report).unwrap();
+        assert!(
+            md.contains("| quantity | this run | Featflow | rel. error |"),
+            "{md}"
+        );
+        assert!(md.contains("| u_y(A) amplitude [mm] | 81.6"), "{md}");
+        assert!(md.contains("| drag mean [N/m] |"), "{md}");
+        assert!(md.contains("uy_A.png"));
+        for name in ["uy_A.svg", "uy_A.png", "ux_A.svg", "drag.png", "lift.svg"] {
+            assert!(dir.join(name).is_file(), "{name} missing");
+        }
+        let svg = std::fs::read_to_string(dir.join("uy_A.svg")).unwrap();
+        crate::test_util::assert_well_formed_svg(&svg);
+        assert!(svg.contains("Featflow 4+0"));
+        let png = std::fs::read(dir.join("uy_A.png")).unwrap();
+        let pm = tiny_skia::Pixmap::decode_png(&png).unwrap();
+        assert_eq!((pm.width(), pm.height()), (960, 540));
+    }
+
+    #[test]
+    fn report_without_summary_reads_case_toml_and_steady_kind() {
+        let tmp = TempDir::new("report-csm1");
+        let dir = tmp.path().join("run");
+        let rd = RunDir::create(&dir).unwrap();
+        rd.write_case("[case]\nname = \"csm1\"\n").unwrap();
+        let mut w = rd.probe_writer(&[]).unwrap();
+        for k in 0..=100 {
+            let t = k as f64 * 0.1;
+            let decay = (-t).exp();
+            w.write(
+                &ProbeRow {
+                    t,
+                    ux_a: Some(-7.18e-3 * (1.0 - decay)),
+                    uy_a: Some(-66.0e-3 * (1.0 - decay)),
+                    drag: None,
+                    lift: None,
+                },
+                &[],
+            )
+            .unwrap();
+        }
+        let out = report(&dir).unwrap();
+        let m = &out.measurements;
+        assert_eq!(m.kind, SignalKind::Steady);
+        assert_eq!(m.quantities.len(), 2, "no drag/lift columns with values");
+        let uy = m.get(Quantity::UyA).unwrap();
+        let v = uy.measured.unwrap().mean();
+        assert!((v + 66.0e-3).abs() < 66.0e-3 * 1e-3, "uy {v}");
+        let c = uy.comparison.as_ref().unwrap();
+        let Deviation::Steady(rel) = c.rel_error else {
+            panic!()
+        };
+        assert!((rel - (v + 66.1023e-3) / -66.1023e-3).abs() < 1e-12);
+        let s: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out.summary).unwrap()).unwrap();
+        assert_eq!(s["case"], "csm1");
+        assert!(s["point_a"]["uy"].is_f64());
+        assert!(s.get("drag").is_none());
+        let md = std::fs::read_to_string(&out.report).unwrap();
+        assert!(md.contains("| u_y(A) [mm] | -65.99"), "{md}");
+        assert!(md.contains("| -66.102 |"), "{md}");
+    }
+
+    #[test]
+    fn report_errors() {
+        let tmp = TempDir::new("report-errors");
+        assert!(matches!(
+            report(&tmp.path().join("missing")),
+            Err(ReportError::RunDir(RunDirError::Missing(_)))
+        ));
+        let rd = RunDir::create(tmp.path().join("a")).unwrap();
+        assert!(matches!(report(rd.path()), Err(ReportError::NoCaseName(_))));
+        rd.write_case("name = \"fsi3\"\n").unwrap();
+        assert!(matches!(report(rd.path()), Err(ReportError::NoProbes(_))));
+        std::fs::write(rd.file(PROBES_FILE), "t,uy_A\n0,1\n1,x\n").unwrap();
+        assert!(matches!(report(rd.path()), Err(ReportError::Probes { .. })));
+        rd.write_case("name = [\n").unwrap();
+        assert!(matches!(
+            report(rd.path()),
+            Err(ReportError::CaseToml { .. })
+        ));
+    }
+
+    #[test]
+    fn failed_analysis_is_reported_not_invented() {
+        // Periodic case, but the series is a ramp: no crossings.
+        let csv: String = std::iter::once("t,ux_A,uy_A,drag,lift".to_string())
+            .chain((0..50).map(|k| format!("{},,{},,", k as f64 * 0.01, k as f64 * 1e-4)))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let m = Measurements::from_probes_csv(&csv, "fsi3", &MeasureOptions::default()).unwrap();
+        let uy = m.get(Quantity::UyA).unwrap();
+        assert!(uy.measured.is_none());
+        assert!(
+            uy.error.as_ref().unwrap().contains("crossing"),
+            "{:?}",
+            uy.error
+        );
+        let mut s = Summary::new("fsi3", RunStatus::Ok);
+        s.set_measured(Quantity::UyA, Measured::Steady(1.0));
+        s.set_measurements(&m);
+        assert_eq!(s.point_a, None);
+        assert_eq!(s.reference, None);
+        assert!(comparison_table(&m).contains("not measured"));
+    }
+
+    #[test]
+    fn auto_kind_for_unknown_scene() {
+        let osc: String = std::iter::once("t,ux_A,uy_A,drag,lift".to_string())
+            .chain((0..2000).map(|k| {
+                let t = k as f64 * 1e-3;
+                format!("{t},0,{},1,0", 0.01 * (2.0 * PI * 5.0 * t).sin())
+            }))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let m =
+            Measurements::from_probes_csv(&osc, "my_scene", &MeasureOptions::default()).unwrap();
+        assert_eq!((m.kind, m.kind_source), (SignalKind::Periodic, "detected"));
+        // ux_A and drag are constant: the periodic analysis says so rather than inventing a value.
+        assert!(m.get(Quantity::Drag).unwrap().error.is_some());
+        assert!(m.get(Quantity::UyA).unwrap().reference.is_none());
+        let forced = Measurements::from_probes_csv(
+            &osc,
+            "my_scene",
+            &MeasureOptions {
+                kind: KindChoice::Steady,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(forced.kind_source, "option");
+        assert_eq!(
+            forced.get(Quantity::Drag).unwrap().measured,
+            Some(Measured::Steady(1.0))
+        );
+    }
+}
