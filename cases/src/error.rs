@@ -7,13 +7,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum CaseError {
     /// The case file could not be read.
-    #[error("{}: cannot read case file: {source}", path.display())]
+    #[error("{}: cannot read case file: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating-system error.
-        #[source]
-        source: std::io::Error,
+        /// The operating-system error (part of the message, so not exposed as `source()`).
+        error: std::io::Error,
     },
     /// TOML syntax error, unknown key, missing key or wrong type. `message` is the TOML
     /// parser's, with line and column where it knows them.
@@ -66,13 +65,12 @@ pub enum CaseError {
         reason: String,
     },
     /// A `--set KEY=VALUE` that made the case invalid; `source` says why.
-    #[error("--set {assignment}: {source}")]
+    #[error("--set {assignment}: {error}")]
     Override {
         /// The text after `--set`.
         assignment: String,
         /// The error of the case with the override applied.
-        #[source]
-        source: Box<CaseError>,
+        error: Box<CaseError>,
     },
 }
 
@@ -83,7 +81,7 @@ impl CaseError {
             CaseError::Invalid { key, .. }
             | CaseError::Missing { key, .. }
             | CaseError::Inconsistent { key, .. } => Some(key),
-            CaseError::Override { source, .. } => source.key(),
+            CaseError::Override { error, .. } => error.key(),
             _ => None,
         }
     }

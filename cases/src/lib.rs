@@ -172,9 +172,9 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 impl Case {
     /// Reads, parses and validates a case file; messages start with `path`.
     pub fn from_path(path: &Path) -> Result<Case, CaseError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| CaseError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Case::from_toml_str(&text, &path.display().to_string())
     }

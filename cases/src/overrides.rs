@@ -28,9 +28,9 @@ impl Case {
             )));
         }
         let value = parse_value(raw.trim()).map_err(bad)?;
-        let wrap = |source: CaseError| CaseError::Override {
+        let wrap = |error: CaseError| CaseError::Override {
             assignment: assignment.to_string(),
-            source: Box::new(source),
+            error: Box::new(error),
         };
 
         let mut table = toml::Table::try_from(&*self).map_err(|e| {

@@ -1,5 +1,248 @@
-//! `fsi`: run, check and report Turek–Hron FSI cases (being assembled).
-fn main() {
-    eprintln!("fsi: not assembled yet");
-    std::process::exit(2);
+//! `fsi`: run, check and report Turek–Hron FSI cases.
+//!
+//! `fsi` with no arguments is `fsi run`, which runs `cases/fsi2.toml`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+use fsi_cases::Case;
+use fsi_coupler::launch::{Participant, ParticipantProcess, default_run_dir};
+
+/// Partitioned SPH–FEM fluid–structure interaction: the Turek–Hron benchmark.
+#[derive(Debug, Parser)]
+#[command(name = "fsi", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a case: starts only the participants the scene needs, writes a run directory.
+    Run(RunArgs),
+    /// Validate a case and print it resolved, with its derived numbers.
+    Check {
+        /// The case file.
+        case: PathBuf,
+        /// Override a case value, e.g. `--set fluid.dx=0.005` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// (Re)compute summary.json, report.md and the plots of a run directory from its probes.
+    Report {
+        /// The run directory.
+        run_dir: PathBuf,
+    },
+    /// Participant entry points, started by `fsi run` as separate processes.
+    #[command(hide = true)]
+    Participant {
+        #[command(subcommand)]
+        which: ParticipantCommand,
+    },
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct RunArgs {
+    /// The case file (default: cases/fsi2.toml).
+    case: Option<PathBuf>,
+    /// The run directory (default: runs/<case>-<UTC time>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a case value, e.g. `--set run.end_time=1` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// The solid model (overrides `solid.model`).
+    #[arg(long, value_enum)]
+    solid: Option<SolidChoice>,
+    /// Worker threads per participant (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum SolidChoice {
+    Fem,
+    Sph,
+}
+
+#[derive(Debug, Subcommand)]
+enum ParticipantCommand {
+    /// The FEM plate, standalone in the given run directory.
+    SolidFem(ParticipantArgs),
+    /// The SPH fluid, standalone in the given run directory.
+    FluidSph(ParticipantArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct ParticipantArgs {
+    /// The resolved case file (the run directory's case.toml).
+    #[arg(long)]
+    case: PathBuf,
+    /// The run directory, already created by the launcher.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let command = cli.command.unwrap_or(Command::Run(RunArgs {
+        case: None,
+        out: None,
+        set: Vec::new(),
+        solid: None,
+        threads: None,
+    }));
+    let result = match command {
+        Command::Run(args) => run(args),
+        Command::Check { case, set } => check(&case, &set),
+        Command::Report { run_dir } => report(&run_dir),
+        Command::Participant { which } => participant(which),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The default case: `cases/fsi2.toml` relative to the working directory, or to the source tree
+/// this binary was built from.
+fn default_case() -> PathBuf {
+    let local = PathBuf::from("cases/fsi2.toml");
+    if local.exists() {
+        return local;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/fsi2.toml")
+}
+
+fn load_case(path: &Path, set: &[String]) -> Result<Case> {
+    Ok(Case::load(path, set)?)
+}
+
+fn check(case: &Path, set: &[String]) -> Result<ExitCode> {
+    let case = load_case(case, set)?;
+    println!("{}", case.describe());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(run_dir: &Path) -> Result<ExitCode> {
+    let outcome = fsi_reference::report(run_dir)
+        .with_context(|| format!("cannot report on run directory {}", run_dir.display()))?;
+    print_outcome(&outcome);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run(args: RunArgs) -> Result<ExitCode> {
+    let case_path = args.case.clone().unwrap_or_else(default_case);
+    let mut set = args.set.clone();
+    if let Some(solid) = args.solid {
+        let model = match solid {
+            SolidChoice::Fem => "fem",
+            SolidChoice::Sph => "sph",
+        };
+        set.push(format!("solid.model=\"{model}\""));
+    }
+    let case = load_case(&case_path, &set)?;
+    let scene = case.derived().scene;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_run_dir(&case.name));
+
+    let participants: Vec<Participant> = match (scene.fluid, scene.solid) {
+        (false, true) => vec![Participant::SolidFem],
+        (true, false) => vec![Participant::FluidSph],
+        (true, true) => bail!(
+            "{}: coupled fluid–structure runs need the coupler's iteration loop, which is not \
+             built yet; only solid-only (CSM) and fluid-only (CFD) cases run for now",
+            case_path.display()
+        ),
+        (false, false) => bail!(
+            "{}: the scene has neither a fluid nor an elastic solid: nothing to run",
+            case_path.display()
+        ),
+    };
+
+    let run_dir = fsi_reference::RunDir::create(&out)
+        .with_context(|| format!("cannot create run directory {}", out.display()))?;
+    run_dir
+        .write_case(&case.to_toml_string())
+        .with_context(|| format!("cannot write the case into {}", out.display()))?;
+    let resolved = run_dir.path().join("case.toml");
+    eprintln!(
+        "fsi: running {} ({}) in {}",
+        case.name,
+        participants
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        out.display()
+    );
+
+    let participant_args = vec![
+        "--case".to_string(),
+        resolved.display().to_string(),
+        "--out".to_string(),
+        out.display().to_string(),
+    ];
+    let mut processes = Vec::new();
+    for p in &participants {
+        processes.push(ParticipantProcess::spawn(
+            *p,
+            &participant_args,
+            args.threads,
+        )?);
+    }
+    let mut failed = Vec::new();
+    for proc in &mut processes {
+        let status = proc.wait()?;
+        if !status.success() {
+            failed.push(format!("{} ({status})", proc.participant.name()));
+        }
+    }
+    if !failed.is_empty() {
+        bail!(
+            "participant {} failed; the run directory {} keeps what was written",
+            failed.join(", "),
+            out.display()
+        );
+    }
+    match fsi_reference::report(&out) {
+        Ok(outcome) => print_outcome(&outcome),
+        Err(e) => eprintln!("fsi: report failed: {e}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints the comparison table of a report and where its files are.
+fn print_outcome(outcome: &fsi_reference::ReportOutcome) {
+    println!(
+        "{}",
+        fsi_reference::report::comparison_table(&outcome.measurements)
+    );
+    println!("report: {}", outcome.report.display());
+}
+
+fn participant(which: ParticipantCommand) -> Result<ExitCode> {
+    match which {
+        ParticipantCommand::SolidFem(a) => {
+            let case = load_case(&a.case, &[])?;
+            bail!(
+                "{}: solid-fem: the standalone FEM run is not built yet",
+                case.name
+            )
+        }
+        ParticipantCommand::FluidSph(a) => {
+            let case = load_case(&a.case, &[])?;
+            bail!(
+                "{}: fluid-sph: the standalone SPH run is not built yet",
+                case.name
+            )
+        }
+    }
 }

@@ -1,1 +1,121 @@
-//! Integration tests live in tests/tests/.
+//! Helpers for the integration tests in `tests/tests/`: locate (and build, once) the `fsi`
+//! binary, make scratch directories, run commands with a time limit.
+//!
+//! The tests drive the real `fsi` executable as a user would. Cargo only provides
+//! `CARGO_BIN_EXE_*` for binaries of the same package, so [`fsi_exe`] builds the coupler's binary
+//! with the same cargo and profile as the test run (a no-op when it is up to date).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// The repository root (the workspace directory).
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ lies inside the workspace")
+        .to_path_buf()
+}
+
+/// The path of a case file in `cases/`.
+pub fn case_path(name: &str) -> PathBuf {
+    repo_root().join("cases").join(name)
+}
+
+/// The `fsi` executable, built on first use with this test run's profile.
+pub fn fsi_exe() -> PathBuf {
+    static EXE: OnceLock<PathBuf> = OnceLock::new();
+    EXE.get_or_init(|| {
+        let release = !cfg!(debug_assertions);
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.args(["build", "--quiet", "-p", "fsi-coupler", "--bin", "fsi"]);
+        if release {
+            cmd.arg("--release");
+        }
+        cmd.current_dir(repo_root());
+        let out = cmd.output().expect("cargo can be started");
+        assert!(
+            out.status.success(),
+            "building fsi failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let target = std::env::var_os("CARGO_TARGET_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| repo_root().join("target"));
+        target
+            .join(if release { "release" } else { "debug" })
+            .join("fsi")
+    })
+    .clone()
+}
+
+/// A fresh, empty scratch directory under the target directory, unique per call.
+pub fn scratch_dir(tag: &str) -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let dir = repo_root()
+        .join("target")
+        .join("test-scratch")
+        .join(format!("{tag}-{}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch directory can be created");
+    dir
+}
+
+/// Runs `fsi ARGS…` in the repository root and returns its output; panics if it runs longer
+/// than `limit` (then it is killed).
+pub fn run_fsi(args: &[&str], limit: Duration) -> Output {
+    run_fsi_env(args, &[], limit)
+}
+
+/// Like [`run_fsi`], with extra environment variables.
+pub fn run_fsi_env(args: &[&str], env: &[(&str, &str)], limit: Duration) -> Output {
+    let mut cmd = Command::new(fsi_exe());
+    cmd.args(args).current_dir(repo_root());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let mut child = cmd.spawn().expect("fsi can be started");
+    // Drain both pipes on their own threads so that a chatty child never blocks on a full pipe.
+    let mut stdout = child.stdout.take().expect("piped stdout");
+    let mut stderr = child.stderr.take().expect("piped stderr");
+    let out_reader = std::thread::spawn(move || {
+        let mut buf = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut stdout, &mut buf);
+        buf
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut buf = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut stderr, &mut buf);
+        buf
+    });
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("fsi can be waited for") {
+            break status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("fsi {args:?} ran longer than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Output {
+        status,
+        stdout: out_reader.join().unwrap_or_default(),
+        stderr: err_reader.join().unwrap_or_default(),
+    }
+}
+
+/// Standard output and error of a command, joined, for messages and `contains` checks.
+pub fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
