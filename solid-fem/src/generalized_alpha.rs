@@ -234,6 +234,13 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
     /// `NewtonParams::max_cutbacks` levels; beyond that the error gives the time, the step
     /// size and the residual history. On error the state is left at the last converged step.
     pub fn advance(&mut self, duration: f64, f_ext: &[f64]) -> Result<AdvanceReport, FemError> {
+        self.advance_to(self.state.t + duration, f_ext)
+    }
+
+    /// [`Self::advance`] to the time `t_end` [s], which the state's time then equals exactly
+    /// (no round-off accumulates over many steps).
+    pub fn advance_to(&mut self, t_end: f64, f_ext: &[f64]) -> Result<AdvanceReport, FemError> {
+        let duration = t_end - self.state.t;
         if !(duration.is_finite() && duration > 0.0) {
             return Err(FemError::invalid(
                 "advance.duration",
@@ -250,13 +257,11 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         }
         let substeps = (duration / self.time.dt * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let dt = duration / substeps as f64;
-        let t_end = self.state.t + duration;
         let mut report = AdvanceReport::default();
         for k in 0..substeps {
             let r = self.step_with_cutbacks(dt, f_ext, 0)?;
             report.absorb(r);
             if k + 1 == substeps {
-                // Land exactly on the window end despite round-off in t += dt.
                 self.state.t = t_end;
             }
         }

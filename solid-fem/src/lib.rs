@@ -13,7 +13,8 @@
 //! * solvers — [`linear_solver`], [`newton`], [`static_solve`], [`generalized_alpha`];
 //! * coupling — [`interface`] (`H`, `Hᵀ`), [`coupling`] (the
 //!   [`coupling::SolidParticipant`] trait and [`coupling::FemSolid`]);
-//! * output and drivers — `vtk`, `standalone`.
+//! * output and drivers — [`vtk`], [`standalone`] (and [`from_case`], the conversion of an
+//!   `fsi-cases` case).
 //!
 //! Every knob is in [`params`]; errors are in [`error`].
 
@@ -23,6 +24,7 @@
 pub mod assembly;
 pub mod coupling;
 pub mod error;
+pub mod from_case;
 pub mod generalized_alpha;
 pub mod interface;
 pub mod linear_solver;
@@ -32,7 +34,9 @@ pub mod model;
 pub mod newton;
 pub mod params;
 pub mod q2;
+pub mod standalone;
 pub mod static_solve;
+pub mod vtk;
 
 pub use coupling::{FemSolid, InterfaceKinematics, SolidParticipant};
 pub use error::FemError;

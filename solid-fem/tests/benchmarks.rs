@@ -3,6 +3,7 @@
 
 mod common;
 
+use fsi_reference::{PeriodOptions, TimeSeries, last_full_period};
 use solid_fem::{FemParams, PlateModel, solve_static, static_workspace};
 
 fn rel(got: f64, reference: f64) -> f64 {
@@ -42,7 +43,8 @@ fn csm2_tip_displacement_within_half_a_percent() {
 
 /// CSM3, 10 s from rest, Δt = 0.005, Newmark average acceleration (ρ∞ = 1). Reference
 /// u_x = −14.305 ± 14.305, u_y = −63.607 ± 65.160 [×1e-3 m], 1.0995 Hz, evaluated over the last
-/// full period (between the last two u_y maxima). Tolerances: 1 % on u_y and frequency, 2 % on
+/// full period by fsi-reference's `last_full_period` (between the last two upward crossings of
+/// the mid-level, each quantity with its own crossings, as `fsi report` does). Tolerances: 1 % on u_y and frequency, 2 % on
 /// u_x (the single-period values wander by ±1–2 % from period to period because of beating
 /// with unresolved higher modes; Featflow's own Δt = 0.01 and 0.005 runs differ by 2.4 % in
 /// u_x).
@@ -50,22 +52,29 @@ fn csm2_tip_displacement_within_half_a_percent() {
 fn csm3_last_period_matches_the_reference() {
     let params = FemParams::csm3();
     let h = common::run_dynamic(&params, 10.0);
-    let y = common::last_period(&h.t, &h.uy);
-    let x = common::last_period_in(&h.t, &h.ux, y.window.0, y.window.1, y.frequency);
+    let period = |y: &[f64]| {
+        let ts = TimeSeries::new(h.t.clone(), y.to_vec()).unwrap();
+        last_full_period(&ts, &PeriodOptions::default()).unwrap()
+    };
+    let (x, y) = (period(&h.ux), period(&h.uy));
     let errors = [
         rel(x.mean, -14.305e-3),
         rel(x.amplitude, 14.305e-3),
         rel(y.mean, -63.607e-3),
         rel(y.amplitude, 65.160e-3),
-        rel(y.frequency, 1.0995),
+        rel(y.frequency_hz, 1.0995),
     ];
+    println!(
+        "u_x window [{:.3}, {:.3}] s, u_y window [{:.3}, {:.3}] s",
+        x.t_start, x.t_end, y.t_start, y.t_end
+    );
     println!(
         "CSM3: u_x {:.4} ± {:.4}, u_y {:.4} ± {:.4} [mm], f {:.4} Hz; errors {:?} %; Newton/step {:.2}",
         x.mean * 1e3,
         x.amplitude * 1e3,
         y.mean * 1e3,
         y.amplitude * 1e3,
-        y.frequency,
+        y.frequency_hz,
         errors.map(|e| (1e4 * e).round() / 1e2),
         h.newton_iterations as f64 / (h.t.len() - 1) as f64
     );
