@@ -78,6 +78,8 @@ pub struct View<'a, K: Kernel> {
     pub visc_norm: &'a [f64],
     /// Gradient normalisation factors b_i (1 without normalisation).
     pub grad_norm: &'a [f64],
+    /// Shift velocities δr/Δt of the previous step, when the shift enters continuity (else 0).
+    pub shift_vel: &'a [[f64; 2]],
     /// Cell list of the boundary particles.
     pub wall_cells: &'a CellList,
     /// Boundary positions.
@@ -292,7 +294,10 @@ impl<K: Kernel> View<'_, K> {
             });
     }
 
-    /// Pass B: dρ/dt of the fluid particles, their shifting sums S_i (zero for buffers) and the
+    /// Pass B: dρ/dt of the fluid particles (the relative velocity includes the shift
+    /// velocities of the previous step, zero unless `ShiftingParams::volume_consistent`), the
+    /// wall-normal sums n_i = −Σ_k V_k ∇_iW_ik (zero
+    /// away from walls; used to keep the shift tangential to walls), their shifting sums S_i (zero for buffers) and the
     /// kernel-moment normalisations over fluid and wall neighbours, a scalar form of the kernel
     /// renormalisation of Randles & Libersky, CMAME 139 (1996) 375:
     ///
@@ -310,25 +315,32 @@ impl<K: Kernel> View<'_, K> {
         drho: &mut [f64],
         shift_sum: &mut [[f64; 2]],
         norms: &mut [[f64; 2]],
+        wall_normal: &mut [[f64; 2]],
     ) {
         let support2 = self.kernel.support_radius().powi(2);
         let c = self.c;
         drho.par_iter_mut()
             .zip(shift_sum.par_iter_mut())
             .zip(norms.par_iter_mut())
+            .zip(wall_normal.par_iter_mut())
             .with_min_len(MIN_LEN)
             .enumerate()
-            .for_each(|(i, ((d_out, s_out), n_out))| {
+            .for_each(|(i, (((d_out, s_out), n_out), wn_out))| {
+                *wn_out = [0.0; 2];
                 if self.kind[i] != ParticleKind::Fluid {
                     *d_out = 0.0;
                     *s_out = [0.0; 2];
                     *n_out = [1.0; 2];
                     return;
                 }
+                let mut wn = [0.0; 2];
                 let mut m1 = 0.0;
                 let mut m2 = 0.0;
                 let xi = self.pos[i];
-                let vi = self.vel[i];
+                let vi = {
+                    let (v, u) = (self.vel[i], self.shift_vel[i]);
+                    [v[0] + u[0], v[1] + u[1]]
+                };
                 let rhoi = self.rho[i];
                 let gi = grad_rho.map(|g| g[i]);
                 let (ix, iy) = self.cell_xy(i);
@@ -340,6 +352,7 @@ impl<K: Kernel> View<'_, K> {
                     let vel = &self.vel[s..e];
                     let rho = &self.rho[s..e];
                     let vol = &self.vol[s..e];
+                    let sv = &self.shift_vel[s..e];
                     for k in 0..pos.len() {
                         let dx = xi[0] - (pos[k][0] + r.shift_x);
                         let dy = xi[1] - pos[k][1];
@@ -350,7 +363,8 @@ impl<K: Kernel> View<'_, K> {
                             let w = vol[k] * g;
                             m1 += w * r2;
                             m2 += w * r2 * r2 / (r2 + c.eta_h2);
-                            let uij_r = (vi[0] - vel[k][0]) * dx + (vi[1] - vel[k][1]) * dy;
+                            let vj = [vel[k][0] + sv[k][0], vel[k][1] + sv[k][1]];
+                            let uij_r = (vi[0] - vj[0]) * dx + (vi[1] - vj[1]) * dy;
                             let mut t = rhoi * uij_r * w;
                             if c.delta_h_c0 > 0.0 {
                                 t += vol[k] * dd::molteni_colagrossi(c.delta_h_c0, g, rhoi, rho[k]);
@@ -388,6 +402,8 @@ impl<K: Kernel> View<'_, K> {
                             let vk = self.wall_vel[k];
                             m1 += w * r2;
                             m2 += w * r2 * r2 / (r2 + c.eta_h2);
+                            wn[0] -= w * dx;
+                            wn[1] -= w * dy;
                             d += rhoi * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy) * w;
                             if let Some((rr_w, n, inv_wdx)) = c.shifting {
                                 let ww =
@@ -401,6 +417,7 @@ impl<K: Kernel> View<'_, K> {
                 }
                 *d_out = d;
                 *s_out = sh;
+                *wn_out = wn;
                 let norm = |on: bool, m: f64| {
                     if on && m < 0.0 {
                         (-2.0 / m).clamp(0.5, 2.0)

@@ -33,6 +33,12 @@ pub struct ShiftingParams {
     pub coefficient: f64,
     /// Largest shift per step, as a fraction of Δx [-], default 0.1 (a safeguard of this code).
     pub max_shift_over_dx: f64,
+    /// Remove the wall-normal component of the shift beside walls; default false.
+    pub tangential_at_walls: bool,
+    /// Add the shift velocity δr/Δt (lagged one step) to the relative velocity of the
+    /// continuity equation, so that the density follows the shifted particle spacing (the
+    /// volume-consistency idea of Sun et al., CMAME 348 (2019) 912); default false.
+    pub volume_consistent: bool,
 }
 
 impl Default for ShiftingParams {
@@ -42,6 +48,8 @@ impl Default for ShiftingParams {
             n: 4,
             coefficient: 1.0,
             max_shift_over_dx: 0.1,
+            tangential_at_walls: false,
+            volume_consistent: false,
         }
     }
 }

@@ -6,6 +6,12 @@
 //! scale correctly for any h/Δx (it equals Sun's CFL·Ma·(2h)² at h = 2Δx). The shift is clipped
 //! to `max_shift_over_dx` Δx. It is applied after each step to fluid particles away from the
 //! open boundaries; buffer particles are never shifted.
+//!
+//! Optionally (`tangential_at_walls`) the shift is made tangential beside walls: its component along the wall normal
+//! n_i = −Σ_k V_k ∇_iW_ik (sum over dummy particles) is removed, as Sun et al. do at a free
+//! surface. With continuity-evolved density a shift changes the particle spacing but not the
+//! density, so a normal shift away from a wall opens a gap that no pressure closes (observed
+//! here at the cylinder and plate as a steady loss of particles through the outlet).
 
 /// Anti-clumping weight 1 + R (W/W(Δx))ⁿ.
 #[inline(always)]
@@ -24,4 +30,15 @@ pub fn shift(sum: [f64; 2], c: f64, max_shift: f64) -> [f64; 2] {
     } else {
         d
     }
+}
+
+/// Remove the component of `d` along the wall normal `n` (no-op for n = 0).
+#[inline(always)]
+pub fn tangential(d: [f64; 2], n: [f64; 2]) -> [f64; 2] {
+    let nn = n[0] * n[0] + n[1] * n[1];
+    if nn <= 0.0 {
+        return d;
+    }
+    let s = (d[0] * n[0] + d[1] * n[1]) / nn;
+    [d[0] - s * n[0], d[1] - s * n[1]]
 }

@@ -44,6 +44,8 @@ pub struct FluidState {
     pub visc_norm: Vec<f64>,
     /// Gradient normalisation factors of the last continuity pass.
     pub grad_norm: Vec<f64>,
+    /// Shift velocities δr/Δt of the last step when they enter continuity, else 0 [m/s].
+    pub shift_vel: Vec<[f64; 2]>,
     /// Cell of each moving particle.
     pub cell_of: Vec<u32>,
     /// Cell list of the moving particles.
@@ -96,6 +98,7 @@ struct Scratch {
     order: Vec<u32>,
     tmp2: Vec<[f64; 2]>,
     tmp1: Vec<f64>,
+    wall_normal: Vec<[f64; 2]>,
 }
 
 /// What one step did.
@@ -217,6 +220,7 @@ impl<K: Kernel> FluidSolver<K> {
             kind: scene.kind,
             visc_norm: vec![1.0; n],
             grad_norm: vec![1.0; n],
+            shift_vel: vec![[0.0; 2]; n],
             cell_of: vec![],
             cells: CellList::new(grid.clone()),
             wall_pos: scene.wall_pos,
@@ -419,6 +423,7 @@ impl<K: Kernel> FluidSolver<K> {
                 st.drho.push(0.0);
                 st.visc_norm.push(1.0);
                 st.grad_norm.push(1.0);
+                st.shift_vel.push([0.0; 2]);
                 st.kind.push(ParticleKind::Inflow);
                 st.mass_in += self.mass;
             }
@@ -450,6 +455,8 @@ impl<K: Kernel> FluidSolver<K> {
         std::mem::swap(&mut st.pos, &mut sc.tmp2);
         permute(&st.vel, order, &mut sc.tmp2);
         std::mem::swap(&mut st.vel, &mut sc.tmp2);
+        permute(&st.shift_vel, order, &mut sc.tmp2);
+        std::mem::swap(&mut st.shift_vel, &mut sc.tmp2);
         permute(&st.rho, order, &mut sc.tmp1);
         std::mem::swap(&mut st.rho, &mut sc.tmp1);
         permute(&st.drho, order, &mut sc.tmp1);
@@ -539,6 +546,7 @@ impl<K: Kernel> FluidSolver<K> {
             kind: &st.kind,
             visc_norm: &st.visc_norm,
             grad_norm: &st.grad_norm,
+            shift_vel: &st.shift_vel,
             wall_cells: &st.wall_cells,
             wall_pos: &st.wall_pos,
             wall_vel: &st.wall_vel,
@@ -704,8 +712,16 @@ impl<K: Kernel> FluidSolver<K> {
         drho.resize(n, 0.0);
         shift.resize(n, [0.0; 2]);
         norm.resize(n, [1.0; 2]);
-        self.view()
-            .continuity(grad.as_deref(), &mut drho, &mut shift, &mut norm);
+        let mut wall_normal = std::mem::take(&mut self.scratch.wall_normal);
+        wall_normal.resize(n, [0.0; 2]);
+        self.view().continuity(
+            grad.as_deref(),
+            &mut drho,
+            &mut shift,
+            &mut norm,
+            &mut wall_normal,
+        );
+        self.scratch.wall_normal = wall_normal;
         if let Some(g) = grad {
             self.scratch.grad_rho = g;
         }
@@ -734,12 +750,17 @@ impl<K: Kernel> FluidSolver<K> {
                 let c = s.coefficient * dt * u_ref * (2.0 * h).powi(2) / (2.0 * dxp);
                 let max_shift = s.max_shift_over_dx * dxp;
                 let margin = 2.0 * h;
+                let wall_normal = &self.scratch.wall_normal;
+                let inv_dt = if s.volume_consistent { 1.0 / dt } else { 0.0 };
+                let tangential = s.tangential_at_walls;
                 st.pos
                     .par_iter_mut()
+                    .zip(st.shift_vel.par_iter_mut())
                     .zip(shift.par_iter())
                     .enumerate()
                     .with_min_len(4096)
-                    .for_each(|(i, (x, sum))| {
+                    .for_each(|(i, ((x, du), sum))| {
+                        *du = [0.0; 2];
                         if kind[i] != ParticleKind::Fluid {
                             return;
                         }
@@ -748,7 +769,11 @@ impl<K: Kernel> FluidSolver<K> {
                         {
                             return;
                         }
-                        let d = particle_shifting::shift(*sum, c, max_shift);
+                        let mut d = particle_shifting::shift(*sum, c, max_shift);
+                        if tangential {
+                            d = particle_shifting::tangential(d, wall_normal[i]);
+                        }
+                        *du = [d[0] * inv_dt, d[1] * inv_dt];
                         *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
                     });
             }
@@ -773,8 +798,9 @@ impl<K: Kernel> FluidSolver<K> {
         let mut d = vec![0.0; n];
         let mut s = vec![[0.0; 2]; n];
         let mut c = vec![[1.0; 2]; n];
+        let mut wn = vec![[0.0; 2]; n];
         let pool = self.pool.clone();
-        pool.install(|| self.view().continuity(None, &mut d, &mut s, &mut c));
+        pool.install(|| self.view().continuity(None, &mut d, &mut s, &mut c, &mut wn));
         self.state.grad_norm = c.iter().map(|x| x[0]).collect();
         self.state.visc_norm = c.iter().map(|x| x[1]).collect();
     }
