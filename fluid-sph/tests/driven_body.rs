@@ -1,0 +1,161 @@
+//! Driven bodies: interface points, kinematics windows, window-averaged forces, checkpoints.
+
+use fluid_sph::coupling::BodyKinematics;
+use fluid_sph::geometry::{BodyMotion, ChannelEnds, ChannelGeometry, Cylinder, Plate};
+use fluid_sph::params::FluidParams;
+use fluid_sph::{FluidSolver, Scene};
+
+/// A short closed box with the cylinder and a short plate, fluid at rest.
+fn scene(motion: BodyMotion) -> (Scene, FluidParams) {
+    let params = FluidParams {
+        dx: 0.01,
+        u_ref: 0.5,
+        sound_speed: 5.0,
+        nu: 1e-3,
+        ..FluidParams::default()
+    };
+    let geom = ChannelGeometry {
+        length: 0.6,
+        height: 0.41,
+        cylinder: Some(Cylinder {
+            centre: [0.2, 0.2],
+            radius: 0.05,
+        }),
+        plate: Some(Plate {
+            length: 0.15,
+            thickness: 0.02,
+            y_offset: 0.0,
+            motion,
+        }),
+        ends: ChannelEnds::Closed,
+    };
+    (Scene::channel(&geom, &params).unwrap(), params)
+}
+
+fn rest(points: &[fluid_sph::coupling::InterfacePoint]) -> BodyKinematics {
+    BodyKinematics {
+        pos: points.iter().map(|p| p.x).collect(),
+        vel: vec![[0.0; 2]; points.len()],
+        acc: vec![[0.0; 2]; points.len()],
+    }
+}
+
+/// Translated by `d` in y, moving with velocity `v` in y.
+fn moved(points: &[fluid_sph::coupling::InterfacePoint], d: f64, v: f64) -> BodyKinematics {
+    BodyKinematics {
+        pos: points.iter().map(|p| [p.x[0], p.x[1] + d]).collect(),
+        vel: vec![[0.0, v]; points.len()],
+        acc: vec![[0.0; 2]; points.len()],
+    }
+}
+
+#[test]
+fn interface_points_are_the_plate_particles() {
+    let (s, p) = scene(BodyMotion::Driven);
+    let solver = FluidSolver::new(s, p).unwrap();
+    let plate = solver.body_index("plate").unwrap();
+    let pts = solver.interface_points(plate).unwrap();
+    // 0.02 × (0.6 − 0.249): two rows at Δx = 0.01, total volume ≈ the plate area outside the disc
+    assert!(
+        pts.iter()
+            .all(|q| q.x[1] > 0.19 && q.x[1] < 0.21 && q.x[0] < 0.4)
+    );
+    let area: f64 = pts.iter().map(|q| q.volume).sum();
+    assert!((area - 0.02 * 0.15).abs() < 0.02 * 0.02, "area {area}");
+    let cyl = solver.body_index("cylinder").unwrap();
+    assert!(solver.interface_points(cyl).is_err());
+}
+
+/// A driven plate held at rest gives bit-for-bit the forces of the fixed plate.
+#[test]
+fn driven_at_rest_equals_fixed() {
+    let (s, p) = scene(BodyMotion::Fixed);
+    let mut fixed = FluidSolver::new(s, p).unwrap();
+    let (s, p) = scene(BodyMotion::Driven);
+    let mut driven = FluidSolver::new(s, p).unwrap();
+    let plate = driven.body_index("plate").unwrap();
+    let pts = driven.interface_points(plate).unwrap();
+    // start both with the same small flow so that forces are not zero
+    for s in [&mut fixed, &mut driven] {
+        let v = s.velocities_mut();
+        for (k, x) in v.iter_mut().enumerate() {
+            x[0] = 0.05 * ((k % 7) as f64 / 7.0);
+        }
+    }
+    driven
+        .set_body_kinematics(plate, 0.0, rest(&pts), 0.01, rest(&pts))
+        .unwrap();
+    let w = driven.advance_window(plate, 0.01).unwrap();
+    fixed.advance_to(0.01).unwrap();
+    assert_eq!(fixed.steps(), w.steps);
+    assert_eq!(fixed.body_forces(), driven.body_forces());
+    let sum: [f64; 2] = w
+        .per_particle
+        .iter()
+        .fold([0.0; 2], |a, f| [a[0] + f[0], a[1] + f[1]]);
+    assert!((sum[0] - w.total[0]).abs() <= 1e-12 * w.total[0].abs().max(1e-12));
+    assert!((sum[1] - w.total[1]).abs() <= 1e-12 * w.total[1].abs().max(1e-12));
+    assert!(w.total[0].abs() > 0.0);
+}
+
+/// Moving the plate up through still fluid: the fluid resists (force against the motion), and
+/// restoring a checkpoint repeats the window exactly.
+#[test]
+fn moving_plate_resisted_and_checkpoint_repeats() {
+    let (s, p) = scene(BodyMotion::Driven);
+    let mut solver = FluidSolver::new(s, p).unwrap();
+    let plate = solver.body_index("plate").unwrap();
+    let pts = solver.interface_points(plate).unwrap();
+    let v = 0.2;
+    let dt_w = 0.005;
+    let mut t = 0.0;
+    let mut d = 0.0;
+    let mut last = None;
+    for _ in 0..4 {
+        let cp = solver.checkpoint();
+        let start = moved(&pts, d, v);
+        let end = moved(&pts, d + v * dt_w, v);
+        solver
+            .set_body_kinematics(plate, t, start.clone(), t + dt_w, end.clone())
+            .unwrap();
+        let w1 = solver.advance_window(plate, dt_w).unwrap();
+        solver.restore(&cp);
+        solver
+            .set_body_kinematics(plate, t, start, t + dt_w, end)
+            .unwrap();
+        let w2 = solver.advance_window(plate, dt_w).unwrap();
+        assert_eq!(w1, w2, "restore must repeat the window exactly");
+        t += dt_w;
+        d += v * dt_w;
+        last = Some(w2);
+    }
+    let w = last.unwrap();
+    assert!(
+        w.total[1] < 0.0,
+        "fluid force on a plate moving up: {:?}",
+        w.total
+    );
+    assert!((solver.time() - 4.0 * dt_w).abs() < 1e-12);
+}
+
+#[test]
+fn bad_kinematics_rejected() {
+    let (s, p) = scene(BodyMotion::Driven);
+    let mut solver = FluidSolver::new(s, p).unwrap();
+    let plate = solver.body_index("plate").unwrap();
+    let pts = solver.interface_points(plate).unwrap();
+    let mut k = rest(&pts);
+    k.pos.pop();
+    assert!(
+        solver
+            .set_body_kinematics(plate, 0.0, k.clone(), 0.1, rest(&pts))
+            .is_err()
+    );
+    let mut k = rest(&pts);
+    k.vel[0][1] = f64::NAN;
+    assert!(
+        solver
+            .set_body_kinematics(plate, 0.0, k, 0.1, rest(&pts))
+            .is_err()
+    );
+}
