@@ -1,0 +1,483 @@
+//! The serial Dirichlet–Neumann coupling loop of one window (DESIGN §5, coupling.md §0).
+//!
+//! Per window [t, t + Δt]:
+//!
+//! 1. x₀ from the [`Predictor`] (last converged interface data, or a linear extrapolation);
+//! 2. the fluid advances the window with x_k and returns its loads f_k;
+//! 3. the solid advances with f_k and returns x̃_k;
+//! 4. the residual r_k = x̃_k − x_k is measured before any relaxation; if every field passes
+//!    ‖r‖₂ ≤ ε_rel ‖x̃‖₂ (or the absolute floor), both participants `Accept` and x̃_k becomes
+//!    the window's value;
+//! 5. otherwise the [`Acceleration`] gives x_{k+1}, both participants `Restore` the window's
+//!    checkpoint, and the loop goes back to 2; at the iteration cap the window is an error
+//!    ([`CapPolicy::Strict`]) or accepted and marked unconverged ([`CapPolicy::Lenient`]).
+//!
+//! The explicit scheme is steps 1–3 and `Accept` (its residual is still measured and logged:
+//! it shows how far the staggered solution is from the coupled one).
+
+use super::convergence::{FieldResidual, measure};
+use super::predictor::History;
+use super::{Acceleration, CapPolicy, CouplingParams, InterfaceLayout, Scheme};
+use crate::protocol::Command;
+use crate::transport::{CouplerLink, CouplerTransport, TransportError};
+
+/// One coupling window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// Window index n (from 0).
+    pub index: u64,
+    /// Start time (s).
+    pub t: f64,
+    /// Length Δt_c (s).
+    pub dt: f64,
+}
+
+/// The two participants of a serial coupling, as the loop sees them.
+pub trait Partitioned {
+    /// Name of the participant that takes the interface data and returns loads (the fluid).
+    fn fluid_name(&self) -> &str;
+    /// Name of the participant that takes loads and returns interface data (the solid).
+    fn solid_name(&self) -> &str;
+    /// Fluid: advance `window` (sub-iteration `iteration`) with interface data `x`, write the
+    /// loads into `loads`.
+    fn advance_fluid(
+        &mut self,
+        window: &Window,
+        iteration: u64,
+        x: &[f64],
+        loads: &mut Vec<f64>,
+    ) -> Result<(), TransportError>;
+    /// Solid: advance `window` with `loads`, write the new interface data into `x_tilde`.
+    fn advance_solid(
+        &mut self,
+        window: &Window,
+        iteration: u64,
+        loads: &[f64],
+        x_tilde: &mut Vec<f64>,
+    ) -> Result<(), TransportError>;
+    /// Both: go back to the checkpoint at the start of `window`.
+    fn restore(&mut self, window: &Window) -> Result<(), TransportError>;
+    /// Both: commit `window`.
+    fn accept(&mut self, window: &Window) -> Result<(), TransportError>;
+}
+
+/// [`Partitioned`] over a [`CouplerLink`]: two participants in other processes (or threads).
+/// Restore and Accept go to both participants at once.
+pub struct RemotePair<T: CouplerTransport> {
+    /// The link to both participants (also for Setup, Write and Finish).
+    pub link: CouplerLink<T>,
+    fluid: String,
+    solid: String,
+}
+
+impl<T: CouplerTransport> RemotePair<T> {
+    /// The pair `fluid`, `solid` reached through `link`.
+    pub fn new(link: CouplerLink<T>, fluid: &str, solid: &str) -> Self {
+        Self {
+            link,
+            fluid: fluid.to_owned(),
+            solid: solid.to_owned(),
+        }
+    }
+
+    fn both(&mut self, command: Command) -> Result<(), TransportError> {
+        let mut scratch = Vec::new();
+        self.link.start(&self.fluid, &command, &[])?;
+        self.link.start(&self.solid, &command, &[])?;
+        let fluid = self.link.finish(&self.fluid, &mut scratch);
+        let solid = self.link.finish(&self.solid, &mut scratch);
+        fluid?;
+        solid?;
+        Ok(())
+    }
+}
+
+impl<T: CouplerTransport> Partitioned for RemotePair<T> {
+    fn fluid_name(&self) -> &str {
+        &self.fluid
+    }
+
+    fn solid_name(&self) -> &str {
+        &self.solid
+    }
+
+    fn advance_fluid(
+        &mut self,
+        window: &Window,
+        iteration: u64,
+        x: &[f64],
+        loads: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        let cmd = Command::Advance {
+            window: window.index,
+            t: window.t,
+            dt: window.dt,
+            iteration,
+        };
+        self.link.call(&self.fluid, &cmd, x, loads).map(|_| ())
+    }
+
+    fn advance_solid(
+        &mut self,
+        window: &Window,
+        iteration: u64,
+        loads: &[f64],
+        x_tilde: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        let cmd = Command::Advance {
+            window: window.index,
+            t: window.t,
+            dt: window.dt,
+            iteration,
+        };
+        self.link
+            .call(&self.solid, &cmd, loads, x_tilde)
+            .map(|_| ())
+    }
+
+    fn restore(&mut self, window: &Window) -> Result<(), TransportError> {
+        self.both(Command::Restore {
+            window: window.index,
+        })
+    }
+
+    fn accept(&mut self, window: &Window) -> Result<(), TransportError> {
+        self.both(Command::Accept {
+            window: window.index,
+        })
+    }
+}
+
+/// Why the coupling stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum CouplingError {
+    /// A participant failed or died (the source names it).
+    #[error("window {window} (t = {t} s), iteration {iteration}: {source}")]
+    Participant {
+        /// Window index.
+        window: u64,
+        /// Window start (s).
+        t: f64,
+        /// Sub-iteration.
+        iteration: u64,
+        /// What the transport reported.
+        #[source]
+        source: TransportError,
+    },
+    /// The iteration cap was reached under [`CapPolicy::Strict`].
+    #[error(
+        "window {window} (t = {t} s) did not converge in {iterations} iterations: relative residual {residual:.3e} > {rel_tol:.1e} (strict iteration cap)"
+    )]
+    NotConverged {
+        /// Window index.
+        window: u64,
+        /// Window start (s).
+        t: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// Largest relative residual over the fields at the last iteration.
+        residual: f64,
+        /// The tolerance.
+        rel_tol: f64,
+    },
+    /// Interface data became infinite or NaN: the coupling diverged.
+    #[error(
+        "window {window} (t = {t} s), iteration {iteration}: {what} is not finite – the coupling diverged"
+    )]
+    Diverged {
+        /// Window index.
+        window: u64,
+        /// Window start (s).
+        t: f64,
+        /// Sub-iteration.
+        iteration: u64,
+        /// Which quantity.
+        what: String,
+    },
+    /// A non-finite coefficient inside an acceleration.
+    #[error("non-finite value in the acceleration: {0}")]
+    NonFinite(String),
+    /// A participant returned a vector of the wrong length.
+    #[error("window {window}: `{participant}` returned {got} values, expected {expected}")]
+    Length {
+        /// Participant name.
+        participant: String,
+        /// Window index.
+        window: u64,
+        /// Values returned.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+    },
+    /// An invalid interface layout.
+    #[error("interface layout: {0}")]
+    Layout(String),
+    /// An invalid coupling parameter.
+    #[error("coupling parameter: {0}")]
+    Parameter(String),
+}
+
+/// The measures of one sub-iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationRecord {
+    /// Sub-iteration k.
+    pub iteration: u64,
+    /// Per field of the layout: ‖r‖₂, ‖x̃‖₂, passed.
+    pub fields: Vec<FieldResidual>,
+    /// Largest relative residual over the fields.
+    pub max_relative: f64,
+    /// The relaxation factor applied after this iteration (None: accepted here, or a
+    /// quasi-Newton step).
+    pub omega: Option<f64>,
+}
+
+/// How a window ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WindowStatus {
+    /// The convergence test passed.
+    Converged,
+    /// Accepted unconverged at the iteration cap ([`CapPolicy::Lenient`]).
+    CapReached,
+    /// Explicit scheme: one pass, no test.
+    Explicit,
+}
+
+/// The log entry of one window (a `coupling.csv` row, plus the per-iteration history).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowRecord {
+    /// The window.
+    pub window: Window,
+    /// How it ended.
+    pub status: WindowStatus,
+    /// Sub-iterations done (fluid + solid passes).
+    pub iterations: usize,
+    /// Largest relative residual over the fields at the last iteration.
+    pub residual: f64,
+    /// The last relaxation factor applied in the window (None if none was applied).
+    pub omega: Option<f64>,
+    /// Every iteration's measures.
+    pub history: Vec<IterationRecord>,
+}
+
+impl WindowRecord {
+    /// Whether the window passed the convergence test.
+    pub fn converged(&self) -> bool {
+        self.status == WindowStatus::Converged
+    }
+}
+
+/// Totals over the windows done so far (for `summary.json`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CouplingStats {
+    /// Windows done.
+    pub windows: usize,
+    /// Sub-iterations over all windows.
+    pub iterations_total: usize,
+    /// Most sub-iterations in one window.
+    pub iterations_max: usize,
+    /// Windows accepted at the cap without converging.
+    pub unconverged_windows: usize,
+}
+
+impl CouplingStats {
+    /// Mean sub-iterations per window (0 before the first window).
+    pub fn iterations_mean(&self) -> f64 {
+        if self.windows == 0 {
+            0.0
+        } else {
+            self.iterations_total as f64 / self.windows as f64
+        }
+    }
+}
+
+/// The coupling driver: owns the scheme's state across windows (acceleration, converged
+/// history, statistics).
+pub struct CouplingLoop {
+    params: CouplingParams,
+    layout: InterfaceLayout,
+    acceleration: Option<Box<dyn Acceleration>>,
+    history: History,
+    stats: CouplingStats,
+    x: Vec<f64>,
+    x_tilde: Vec<f64>,
+    x_next: Vec<f64>,
+    loads: Vec<f64>,
+}
+
+impl CouplingLoop {
+    /// A loop with `params` over an interface of `layout`, starting from the interface data
+    /// `initial` at t = 0 (e.g. zero displacement and velocity).
+    pub fn new(
+        params: CouplingParams,
+        layout: InterfaceLayout,
+        initial: Vec<f64>,
+    ) -> Result<Self, CouplingError> {
+        params.validate()?;
+        if initial.len() != layout.len() {
+            return Err(CouplingError::Layout(format!(
+                "initial interface data has {} values, the layout {}",
+                initial.len(),
+                layout.len()
+            )));
+        }
+        let acceleration = match params.scheme {
+            Scheme::Explicit => None,
+            Scheme::Implicit => Some(params.acceleration.build(&layout)?),
+        };
+        Ok(Self {
+            params,
+            layout,
+            acceleration,
+            history: History::new(initial),
+            stats: CouplingStats::default(),
+            x: Vec::new(),
+            x_tilde: Vec::new(),
+            x_next: Vec::new(),
+            loads: Vec::new(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &CouplingParams {
+        &self.params
+    }
+
+    /// The interface data the last window ended with (the initial data before the first).
+    pub fn interface(&self) -> &[f64] {
+        self.history.last()
+    }
+
+    /// The fluid loads of the last sub-iteration.
+    pub fn loads(&self) -> &[f64] {
+        &self.loads
+    }
+
+    /// Totals so far.
+    pub fn stats(&self) -> &CouplingStats {
+        &self.stats
+    }
+
+    /// Couples `pair` over `window` and returns the window's record.
+    pub fn advance_window<P: Partitioned>(
+        &mut self,
+        pair: &mut P,
+        window: Window,
+    ) -> Result<WindowRecord, CouplingError> {
+        let n = self.layout.len();
+        let participant = |iteration: u64| {
+            move |source| CouplingError::Participant {
+                window: window.index,
+                t: window.t,
+                iteration,
+                source,
+            }
+        };
+        self.history.predict(self.params.predictor, &mut self.x);
+        let mut history = Vec::new();
+        let mut k = 0usize;
+        let status = loop {
+            let it = k as u64;
+            if k > 0 {
+                pair.restore(&window).map_err(participant(it))?;
+            }
+            pair.advance_fluid(&window, it, &self.x, &mut self.loads)
+                .map_err(participant(it))?;
+            if let Some(bad) = self.loads.iter().position(|v| !v.is_finite()) {
+                return Err(CouplingError::Diverged {
+                    window: window.index,
+                    t: window.t,
+                    iteration: it,
+                    what: format!("load {bad} from `{}`", pair.fluid_name()),
+                });
+            }
+            pair.advance_solid(&window, it, &self.loads, &mut self.x_tilde)
+                .map_err(participant(it))?;
+            if self.x_tilde.len() != n {
+                return Err(CouplingError::Length {
+                    participant: pair.solid_name().to_owned(),
+                    window: window.index,
+                    got: self.x_tilde.len(),
+                    expected: n,
+                });
+            }
+            let m = measure(
+                &self.layout,
+                &self.x,
+                &self.x_tilde,
+                self.params.rel_tol,
+                self.params.abs_tol,
+            );
+            if !m.is_finite() || self.x_tilde.iter().any(|v| !v.is_finite()) {
+                return Err(CouplingError::Diverged {
+                    window: window.index,
+                    t: window.t,
+                    iteration: it,
+                    what: format!("interface data from `{}`", pair.solid_name()),
+                });
+            }
+            let max_relative = m.max_relative();
+            history.push(IterationRecord {
+                iteration: it,
+                fields: m.fields.clone(),
+                max_relative,
+                omega: None,
+            });
+            k += 1;
+            let Some(acc) = self.acceleration.as_mut() else {
+                break WindowStatus::Explicit;
+            };
+            if m.converged {
+                break WindowStatus::Converged;
+            }
+            if k >= self.params.max_iterations {
+                if self.params.on_cap == CapPolicy::Strict {
+                    return Err(CouplingError::NotConverged {
+                        window: window.index,
+                        t: window.t,
+                        iterations: k,
+                        residual: max_relative,
+                        rel_tol: self.params.rel_tol,
+                    });
+                }
+                break WindowStatus::CapReached;
+            }
+            self.x_next.resize(n, 0.0);
+            acc.next(k - 1, &self.x, &self.x_tilde, &mut self.x_next)
+                .map_err(|e| match e {
+                    CouplingError::NonFinite(what) => CouplingError::Diverged {
+                        window: window.index,
+                        t: window.t,
+                        iteration: it,
+                        what,
+                    },
+                    e => e,
+                })?;
+            if let Some(last) = history.last_mut() {
+                last.omega = acc.last_omega();
+            }
+            std::mem::swap(&mut self.x, &mut self.x_next);
+        };
+        pair.accept(&window)
+            .map_err(participant(k.saturating_sub(1) as u64))?;
+        if let Some(acc) = self.acceleration.as_mut() {
+            acc.accept_window();
+        }
+        self.history.push(&self.x_tilde);
+        self.stats.windows += 1;
+        self.stats.iterations_total += k;
+        self.stats.iterations_max = self.stats.iterations_max.max(k);
+        if status == WindowStatus::CapReached {
+            self.stats.unconverged_windows += 1;
+        }
+        let residual = history.last().map_or(0.0, |r| r.max_relative);
+        let omega = history.iter().rev().find_map(|r| r.omega);
+        Ok(WindowRecord {
+            window,
+            status,
+            iterations: k,
+            residual,
+            omega,
+            history,
+        })
+    }
+}

@@ -1,0 +1,511 @@
+//! The coupling loop and its accelerations on a linear fixed-point problem with a known
+//! solution and a known optimal constant relaxation.
+//!
+//! Model of the added-mass problem: the "fluid" returns loads f = A x + b_n, the "solid" returns
+//! x̃ = f, so H(x) = A x + b_n. A = P D P with a Householder reflection P and a diagonal D of
+//! negative eigenvalues λ_i = −m/(i+1)² (a few strong added-mass modes, many weak ones; the
+//! plain iteration diverges because |λ_0| = m > 1). With μ = 1 − λ ∈ [μ_min, μ_max], the best
+//! constant relaxation is ω_opt = 2/(μ_min + μ_max) with contraction
+//! (μ_max − μ_min)/(μ_max + μ_min); any ω > 2/μ_max diverges. The solution of window n is
+//! x* = P (I − D)⁻¹ P b_n.
+
+use std::sync::mpsc;
+
+use fsi_coupler::acceleration::{
+    AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingParams, InterfaceLayout,
+    Partitioned, Predictor, RemotePair, Scheme, Window, WindowStatus,
+};
+use fsi_coupler::protocol::Command;
+use fsi_coupler::transport::in_process::InProcessHub;
+use fsi_coupler::transport::{
+    CouplerLink, HandlerError, ParticipantServer, ReplyTimeouts, TransportError,
+};
+
+const N: usize = 40;
+const ADDED_MASS: f64 = 17.0; // ≈ FSI3's M_a/M_s (coupling.md §8.3)
+
+struct Problem {
+    v: Vec<f64>, // Householder vector, ‖v‖ = 1
+    d: Vec<f64>, // eigenvalues of A
+    b0: Vec<f64>,
+    b1: Vec<f64>,
+}
+
+impl Problem {
+    fn new() -> Self {
+        let mut v: Vec<f64> = (0..N).map(|i| ((i * 37 % 11) as f64 - 5.0) + 0.5).collect();
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|x| *x /= norm);
+        Self {
+            v,
+            d: (0..N)
+                .map(|i| -ADDED_MASS / ((i + 1) * (i + 1)) as f64)
+                .collect(),
+            b0: (0..N).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect(),
+            b1: (0..N).map(|i| 0.1 * (i as f64 * 0.3).cos()).collect(),
+        }
+    }
+
+    /// P y = y − 2 v (vᵀ y).
+    fn reflect(&self, y: &[f64]) -> Vec<f64> {
+        let s: f64 = self.v.iter().zip(y).map(|(a, b)| a * b).sum();
+        y.iter()
+            .zip(&self.v)
+            .map(|(yi, vi)| yi - 2.0 * s * vi)
+            .collect()
+    }
+
+    fn b(&self, window: u64) -> Vec<f64> {
+        let n = window as f64;
+        self.b0
+            .iter()
+            .zip(&self.b1)
+            .map(|(a, c)| a + n * c)
+            .collect()
+    }
+
+    /// f = A x + b_n = P D P x + b_n.
+    fn apply(&self, window: u64, x: &[f64]) -> Vec<f64> {
+        let px = self.reflect(x);
+        let dpx: Vec<f64> = px.iter().zip(&self.d).map(|(a, l)| a * l).collect();
+        self.reflect(&dpx)
+            .iter()
+            .zip(self.b(window))
+            .map(|(a, b)| a + b)
+            .collect()
+    }
+
+    /// x* = P (I − D)⁻¹ P b_n.
+    fn solution(&self, window: u64) -> Vec<f64> {
+        let pb = self.reflect(&self.b(window));
+        let y: Vec<f64> = pb.iter().zip(&self.d).map(|(a, l)| a / (1.0 - l)).collect();
+        self.reflect(&y)
+    }
+
+    fn omega_opt(&self) -> f64 {
+        let mu_max = 1.0 - self.d.iter().cloned().fold(f64::INFINITY, f64::min);
+        let mu_min = 1.0 - self.d.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        2.0 / (mu_min + mu_max)
+    }
+}
+
+/// The two "participants" in one object, counting the calls.
+struct LinearPair<'a> {
+    p: &'a Problem,
+    fluid_calls: usize,
+    solid_calls: usize,
+    restores: usize,
+    accepts: usize,
+}
+
+impl<'a> LinearPair<'a> {
+    fn new(p: &'a Problem) -> Self {
+        Self {
+            p,
+            fluid_calls: 0,
+            solid_calls: 0,
+            restores: 0,
+            accepts: 0,
+        }
+    }
+}
+
+impl Partitioned for LinearPair<'_> {
+    fn fluid_name(&self) -> &str {
+        "fluid"
+    }
+    fn solid_name(&self) -> &str {
+        "solid"
+    }
+    fn advance_fluid(
+        &mut self,
+        w: &Window,
+        _k: u64,
+        x: &[f64],
+        loads: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        self.fluid_calls += 1;
+        *loads = self.p.apply(w.index, x);
+        Ok(())
+    }
+    fn advance_solid(
+        &mut self,
+        _w: &Window,
+        _k: u64,
+        loads: &[f64],
+        x_tilde: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        self.solid_calls += 1;
+        x_tilde.clear();
+        x_tilde.extend_from_slice(loads);
+        Ok(())
+    }
+    fn restore(&mut self, _w: &Window) -> Result<(), TransportError> {
+        self.restores += 1;
+        Ok(())
+    }
+    fn accept(&mut self, _w: &Window) -> Result<(), TransportError> {
+        self.accepts += 1;
+        Ok(())
+    }
+}
+
+fn params(acceleration: AccelerationParams) -> CouplingParams {
+    CouplingParams {
+        scheme: Scheme::Implicit,
+        acceleration,
+        rel_tol: 1e-8,
+        abs_tol: 0.0,
+        max_iterations: 2000,
+        on_cap: CapPolicy::Lenient,
+        predictor: Predictor::Constant,
+    }
+}
+
+fn window(n: u64) -> Window {
+    Window {
+        index: n,
+        t: n as f64 * 1e-3,
+        dt: 1e-3,
+    }
+}
+
+fn rel_error(x: &[f64], y: &[f64]) -> f64 {
+    let e: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    e / y.iter().map(|b| b * b).sum::<f64>().sqrt()
+}
+
+/// Iterations of window 0 from x₀ = 0, and the relative error to x*.
+fn solve_one_window(p: &Problem, acc: AccelerationParams) -> (usize, WindowStatus, f64) {
+    let mut pair = LinearPair::new(p);
+    let mut cl = CouplingLoop::new(params(acc), InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let rec = cl.advance_window(&mut pair, window(0)).unwrap();
+    assert_eq!(pair.fluid_calls, rec.iterations);
+    assert_eq!(pair.restores, rec.iterations - 1);
+    assert_eq!(pair.accepts, 1);
+    (
+        rec.iterations,
+        rec.status,
+        rel_error(cl.interface(), &p.solution(0)),
+    )
+}
+
+#[test]
+fn aitken_converges_to_the_solution_faster_than_the_best_constant_omega() {
+    let p = Problem::new();
+    let (aitken_its, status, err) =
+        solve_one_window(&p, AccelerationParams::Aitken { omega_init: 0.1 });
+    assert_eq!(status, WindowStatus::Converged);
+    assert!(err < 1e-7, "Aitken error {err:e}");
+
+    let w_opt = p.omega_opt();
+    let (opt_its, status, err) =
+        solve_one_window(&p, AccelerationParams::Constant { omega: w_opt });
+    assert_eq!(status, WindowStatus::Converged);
+    assert!(err < 1e-7, "constant ω_opt error {err:e}");
+    // The analysis' optimum is not beaten by any other constant on a fine grid.
+    let mut grid_best = (usize::MAX, 0.0);
+    for i in 1..=44 {
+        let w = 0.0025 * i as f64;
+        let (its, status, _) = solve_one_window(&p, AccelerationParams::Constant { omega: w });
+        if status == WindowStatus::Converged && its < grid_best.0 {
+            grid_best = (its, w);
+        }
+    }
+    eprintln!(
+        "Aitken {aitken_its} iterations; constant ω_opt = {w_opt:.4}: {opt_its}; best on grid ω = {:.4}: {}",
+        grid_best.1, grid_best.0
+    );
+    assert!(
+        opt_its <= grid_best.0 + 2,
+        "ω_opt {opt_its} vs grid {grid_best:?}"
+    );
+    assert!(
+        aitken_its < opt_its.min(grid_best.0),
+        "Aitken {aitken_its} not faster than the best constant ω ({opt_its}, grid {grid_best:?})"
+    );
+}
+
+#[test]
+fn constant_relaxation_converges_below_the_stability_limit_and_not_above() {
+    let p = Problem::new();
+    let (its, status, err) = solve_one_window(&p, AccelerationParams::Constant { omega: 0.08 });
+    assert_eq!(status, WindowStatus::Converged);
+    assert!(err < 1e-7, "{err:e}");
+    // 2/μ_max = 2/18 ≈ 0.111: above it the relaxed iteration diverges and hits the cap.
+    let mut pair = LinearPair::new(&p);
+    let mut prm = params(AccelerationParams::Constant { omega: 0.12 });
+    prm.max_iterations = 60;
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let rec = cl.advance_window(&mut pair, window(0)).unwrap();
+    assert_eq!(rec.status, WindowStatus::CapReached);
+    // (‖r‖₂ itself: the relative residual saturates as x̃ grows with it.)
+    let first = rec.history[5].fields[0].residual;
+    let last = rec.history.last().unwrap().fields[0].residual;
+    assert!(
+        last > 10.0 * first,
+        "residual did not grow: {first:e} → {last:e}"
+    );
+    eprintln!("constant ω = 0.08: {its} iterations");
+}
+
+#[test]
+fn explicit_scheme_does_one_pass_per_window() {
+    let p = Problem::new();
+    let mut pair = LinearPair::new(&p);
+    let prm = CouplingParams {
+        scheme: Scheme::Explicit,
+        ..params(AccelerationParams::Aitken { omega_init: 0.5 })
+    };
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let mut expected = vec![0.0; N];
+    for n in 0..3 {
+        let rec = cl.advance_window(&mut pair, window(n)).unwrap();
+        assert_eq!(rec.status, WindowStatus::Explicit);
+        assert_eq!(rec.iterations, 1);
+        assert_eq!(rec.omega, None);
+        // x_{n+1} = H_n(x_n): the staggered value, not the coupled solution.
+        expected = p.apply(n, &expected);
+        assert_eq!(cl.interface(), expected.as_slice());
+    }
+    assert_eq!(
+        (
+            pair.fluid_calls,
+            pair.solid_calls,
+            pair.restores,
+            pair.accepts
+        ),
+        (3, 3, 0, 3)
+    );
+    assert_eq!(cl.stats().iterations_max, 1);
+}
+
+#[test]
+fn iteration_cap_strict_is_an_error_lenient_is_logged() {
+    let p = Problem::new();
+    let mut prm = params(AccelerationParams::Constant { omega: 0.08 });
+    prm.max_iterations = 5;
+    prm.on_cap = CapPolicy::Strict;
+    let mut pair = LinearPair::new(&p);
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let err = cl.advance_window(&mut pair, window(3)).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            CouplingError::NotConverged {
+                window: 3,
+                iterations: 5,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("window 3"), "{err}");
+    assert_eq!(pair.accepts, 0);
+
+    prm.on_cap = CapPolicy::Lenient;
+    let mut pair = LinearPair::new(&p);
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let rec = cl.advance_window(&mut pair, window(0)).unwrap();
+    assert_eq!(rec.status, WindowStatus::CapReached);
+    assert!(!rec.converged());
+    assert_eq!(rec.iterations, 5);
+    assert!(rec.residual > 1e-8);
+    assert_eq!(pair.accepts, 1);
+    // The run goes on with the next window.
+    cl.advance_window(&mut pair, window(1)).unwrap();
+    assert_eq!(cl.stats().unconverged_windows, 2);
+    assert_eq!(cl.stats().windows, 2);
+}
+
+#[test]
+fn aitken_carries_omega_across_windows() {
+    let p = Problem::new();
+    let omega_init = 0.1;
+    let mut pair = LinearPair::new(&p);
+    let mut prm = params(AccelerationParams::Aitken { omega_init });
+    prm.rel_tol = 1e-6;
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let mut last: Option<f64> = None;
+    let mut its = Vec::new();
+    for n in 0..6 {
+        let rec = cl.advance_window(&mut pair, window(n)).unwrap();
+        assert!(rec.converged());
+        let err = rel_error(cl.interface(), &p.solution(n));
+        assert!(err < 1e-5, "window {n}: {err:e}");
+        let first = rec.history[0].omega.unwrap();
+        let expect = match last {
+            None => omega_init,
+            Some(w) => w.signum() * omega_init.min(w.abs()),
+        };
+        assert_eq!(first, expect, "window {n}");
+        last = rec.omega;
+        its.push(rec.iterations);
+    }
+    eprintln!("Aitken iterations per window: {its:?}");
+}
+
+#[test]
+fn iqn_ils_converges_faster_than_aitken_and_reuses_columns() {
+    let p = Problem::new();
+    let (qn_its, status, err) = solve_one_window(&p, AccelerationParams::iqn_ils_default());
+    assert_eq!(status, WindowStatus::Converged);
+    assert!(err < 1e-7, "{err:e}");
+    let (aitken_its, _, _) = solve_one_window(&p, AccelerationParams::Aitken { omega_init: 0.1 });
+    assert!(
+        qn_its < aitken_its,
+        "IQN-ILS {qn_its} vs Aitken {aitken_its}"
+    );
+
+    let mut pair = LinearPair::new(&p);
+    let mut prm = params(AccelerationParams::iqn_ils_default());
+    prm.rel_tol = 1e-6;
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let its: Vec<usize> = (0..5)
+        .map(|n| {
+            let rec = cl.advance_window(&mut pair, window(n)).unwrap();
+            assert!(rec.converged());
+            assert!(rel_error(cl.interface(), &p.solution(n)) < 1e-5);
+            rec.iterations
+        })
+        .collect();
+    eprintln!("IQN-ILS {qn_its} iterations (Aitken {aitken_its}); per window with reuse: {its:?}");
+    assert!(its[1..].iter().all(|&k| k < its[0]), "{its:?}");
+}
+
+#[test]
+fn linear_predictor_saves_iterations_on_a_linearly_moving_solution() {
+    let p = Problem::new();
+    let run = |predictor| {
+        let mut pair = LinearPair::new(&p);
+        let mut prm = params(AccelerationParams::Aitken { omega_init: 0.1 });
+        prm.rel_tol = 1e-6;
+        prm.predictor = predictor;
+        let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+        (0..6)
+            .map(|n| cl.advance_window(&mut pair, window(n)).unwrap().iterations)
+            .sum::<usize>()
+    };
+    let constant = run(Predictor::Constant);
+    let linear = run(Predictor::Linear);
+    eprintln!("iterations over 6 windows: constant predictor {constant}, linear {linear}");
+    assert!(linear < constant, "{linear} vs {constant}");
+}
+
+/// The same loop through the in-process transport, with participant threads serving the
+/// protocol: same iterates, and the participants see Setup, then per window Advance(k = 0),
+/// {Restore, Advance(k)}…, Accept, and Finish.
+#[test]
+fn remote_pair_over_in_process_transport_matches_the_local_pair() {
+    let p = Problem::new();
+    let (log_tx, log_rx) = mpsc::channel::<(String, Command)>();
+    let mut hub = InProcessHub::new();
+    let mut workers = Vec::new();
+    for name in ["fluid", "solid"] {
+        let end = hub.add_participant(name);
+        let log = log_tx.clone();
+        let p = Problem::new();
+        workers.push(std::thread::spawn(move || {
+            let mut server = ParticipantServer::new(end, 99);
+            let mut accepted: Option<u64> = None;
+            let mut restored = true;
+            server.serve(|cmd, input, output| {
+                log.send((name.to_owned(), *cmd)).unwrap();
+                match *cmd {
+                    Command::Advance {
+                        window, iteration, ..
+                    } => {
+                        if iteration > 0 && !restored {
+                            return Err(HandlerError::solver("advance without restore"));
+                        }
+                        if accepted.is_some_and(|a| a + 1 != window) && window > 0 {
+                            return Err(HandlerError::solver("window skipped"));
+                        }
+                        restored = false;
+                        if name == "fluid" {
+                            output.extend(p.apply(window, input));
+                        } else {
+                            output.extend_from_slice(input);
+                        }
+                    }
+                    Command::Restore { .. } => restored = true,
+                    Command::Accept { window } => {
+                        accepted = Some(window);
+                        restored = true;
+                    }
+                    _ => {}
+                }
+                Ok(())
+            })
+        }));
+    }
+    drop(log_tx);
+    let link = CouplerLink::new(hub, 99, ReplyTimeouts::default());
+    let mut remote = RemotePair::new(link, "fluid", "solid");
+    let mut scratch = Vec::new();
+    remote
+        .link
+        .call("fluid", &Command::Setup, &[], &mut scratch)
+        .unwrap();
+    remote
+        .link
+        .call("solid", &Command::Setup, &[], &mut scratch)
+        .unwrap();
+
+    let acc = AccelerationParams::Aitken { omega_init: 0.1 };
+    let mut prm = params(acc);
+    prm.rel_tol = 1e-6;
+    let mut remote_loop = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let mut local_loop = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let mut local = LinearPair::new(&p);
+    let mut iterations = Vec::new();
+    for n in 0..3 {
+        let r = remote_loop.advance_window(&mut remote, window(n)).unwrap();
+        let l = local_loop.advance_window(&mut local, window(n)).unwrap();
+        assert_eq!(r, l);
+        assert_eq!(remote_loop.interface(), local_loop.interface());
+        iterations.push(r.iterations);
+    }
+    remote
+        .link
+        .call("fluid", &Command::Finish, &[], &mut scratch)
+        .unwrap();
+    remote
+        .link
+        .call("solid", &Command::Finish, &[], &mut scratch)
+        .unwrap();
+    for w in workers {
+        w.join().unwrap().unwrap();
+    }
+    let log: Vec<(String, Command)> = log_rx.iter().collect();
+    for name in ["fluid", "solid"] {
+        let cmds: Vec<Command> = log
+            .iter()
+            .filter(|(p, _)| p == name)
+            .map(|(_, c)| *c)
+            .collect();
+        let mut expected = vec![Command::Setup];
+        for (n, &its) in iterations.iter().enumerate() {
+            let w = window(n as u64);
+            for k in 0..its as u64 {
+                if k > 0 {
+                    expected.push(Command::Restore { window: w.index });
+                }
+                expected.push(Command::Advance {
+                    window: w.index,
+                    t: w.t,
+                    dt: w.dt,
+                    iteration: k,
+                });
+            }
+            expected.push(Command::Accept { window: w.index });
+        }
+        expected.push(Command::Finish);
+        assert_eq!(cmds, expected, "{name}");
+    }
+}
