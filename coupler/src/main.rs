@@ -232,17 +232,18 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
     match which {
         ParticipantCommand::SolidFem(a) => {
             let case = load_case(&a.case, &[])?;
-            bail!(
-                "{}: solid-fem: the standalone FEM run is not built yet",
-                case.name
-            )
+            let run_dir = fsi_reference::RunDir::open(&a.out)
+                .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
+            solid_fem::standalone::run(&case, &run_dir, &Default::default())
+                .with_context(|| format!("solid-fem failed on {}", a.case.display()))?;
         }
         ParticipantCommand::FluidSph(a) => {
             let case = load_case(&a.case, &[])?;
-            bail!(
-                "{}: fluid-sph: the standalone SPH run is not built yet",
-                case.name
-            )
+            let run_dir = fsi_reference::RunDir::open(&a.out)
+                .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
+            fluid_sph::standalone::run(&case, &run_dir, &Default::default())
+                .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?;
         }
     }
+    Ok(ExitCode::SUCCESS)
 }

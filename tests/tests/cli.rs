@@ -88,3 +88,31 @@ fn missing_case_file_is_a_clear_error() {
     assert!(!out.status.success());
     assert!(s.contains("no-such-case.toml"), "{s}");
 }
+
+#[test]
+fn csm1_runs_the_solid_alone_and_meets_the_reference() {
+    let dir = scratch_dir("csm1");
+    let out_dir = dir.join("run");
+    let out = run_fsi(
+        &["run", "cases/csm1.toml", "--out", out_dir.to_str().unwrap()],
+        LIMIT,
+    );
+    let s = text(&out);
+    assert!(out.status.success(), "{s}");
+    assert!(s.contains("running csm1 (solid-fem)"), "{s}");
+    assert!(
+        !s.contains("fluid-sph"),
+        "a fluid was started for a solid-only case:\n{s}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["status"], "ok");
+    let uy = summary["point_a"]["uy"]
+        .as_f64()
+        .expect("steady u_y is a number");
+    assert!((uy / -66.10e-3 - 1.0).abs() < 5e-3, "u_y(A) = {uy}");
+    for f in ["case.toml", "probes.csv", "report.md", "log.txt"] {
+        assert!(out_dir.join(f).is_file(), "{f} missing");
+    }
+}
