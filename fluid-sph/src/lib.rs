@@ -12,12 +12,14 @@
 //!
 //! Every numerical knob is in [`params::FluidParams`].
 
+pub mod bench;
 pub mod cell_list;
 pub mod coupling;
 pub mod delta_plus_sph;
 pub mod density_diffusion;
 pub mod dummy_walls;
 mod error;
+pub mod from_case;
 pub mod geometry;
 pub mod kernel;
 pub mod morris_viscosity;
@@ -25,8 +27,10 @@ pub mod params;
 pub mod particle_shifting;
 pub mod scene;
 pub mod solver;
+pub mod standalone;
 pub mod tensile_instability_control;
 pub mod time_step;
+pub mod vtk;
 pub mod wendland_c2;
 
 pub use error::SphError;

@@ -29,7 +29,9 @@ pub struct ShiftingParams {
     /// Exponent n, default 4.
     pub n: i32,
     /// Multiplier of Sun's prefactor CFL·Ma·(2h)², written as Δt U_ref (2h)²/(2Δx)
-    /// (TrixiParticles' h/Δx-independent form) [-], default 1.
+    /// (TrixiParticles' h/Δx-independent form) [-], default 0.5 (with the volume-consistent
+    /// continuity term, 1.0 makes Poiseuille flow 4.6 % too fast at h = 1.3 Δx, 0.5 gives 1 %;
+    /// see docs/validation.md).
     pub coefficient: f64,
     /// Largest shift per step, as a fraction of Δx [-], default 0.1 (a safeguard of this code).
     pub max_shift_over_dx: f64,
@@ -37,7 +39,9 @@ pub struct ShiftingParams {
     pub tangential_at_walls: bool,
     /// Add the shift velocity δr/Δt (lagged one step) to the relative velocity of the
     /// continuity equation, so that the density follows the shifted particle spacing (the
-    /// volume-consistency idea of Sun et al., CMAME 348 (2019) 912); default false.
+    /// volume-consistency idea of Sun et al., CMAME 348 (2019) 912); default true (without it
+    /// the shifting opens gaps beside the cylinder and plate and the channel loses 7 % of its
+    /// particles through the outlet in 5 s of CFD2).
     pub volume_consistent: bool,
 }
 
@@ -46,10 +50,10 @@ impl Default for ShiftingParams {
         Self {
             r: 0.2,
             n: 4,
-            coefficient: 1.0,
+            coefficient: 0.5,
             max_shift_over_dx: 0.1,
             tangential_at_walls: false,
-            volume_consistent: false,
+            volume_consistent: true,
         }
     }
 }

@@ -800,7 +800,10 @@ impl<K: Kernel> FluidSolver<K> {
         let mut c = vec![[1.0; 2]; n];
         let mut wn = vec![[0.0; 2]; n];
         let pool = self.pool.clone();
-        pool.install(|| self.view().continuity(None, &mut d, &mut s, &mut c, &mut wn));
+        pool.install(|| {
+            self.view()
+                .continuity(None, &mut d, &mut s, &mut c, &mut wn)
+        });
         self.state.grad_norm = c.iter().map(|x| x[0]).collect();
         self.state.visc_norm = c.iter().map(|x| x[1]).collect();
     }
@@ -927,5 +930,120 @@ impl<K: Kernel> FluidSolver<K> {
     /// Mutable access to the moving particles' velocities (tests and initial conditions).
     pub fn velocities_mut(&mut self) -> &mut [[f64; 2]] {
         &mut self.state.vel
+    }
+}
+
+impl<K: Kernel> FluidSolver<K> {
+    /// Shepard-interpolated velocity at a point from the fluid and buffer particles,
+    /// v(x) = Σ_j v_j W_j V_j / Σ_j W_j V_j; `None` when no particle is within the support.
+    pub fn velocity_at(&self, x: [f64; 2]) -> Option<[f64; 2]> {
+        let st = &self.state;
+        let support2 = self.kernel.support_radius().powi(2);
+        let (mut sw, mut sv) = (0.0, [0.0; 2]);
+        for r in st.cells.ranges_at(x).as_slice() {
+            for j in r.start as usize..r.end as usize {
+                let d = [x[0] - st.pos[j][0] - r.shift_x, x[1] - st.pos[j][1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                if r2 < support2 {
+                    let w = self.kernel.w(r2.sqrt()) / st.rho[j];
+                    sw += w;
+                    sv[0] += w * st.vel[j][0];
+                    sv[1] += w * st.vel[j][1];
+                }
+            }
+        }
+        (sw > 0.0).then(|| [sv[0] / sw, sv[1] / sw])
+    }
+
+    /// Vorticity ω = ∂v/∂x − ∂u/∂y of every moving particle (sorted order), from
+    /// ∇u_i ≈ Σ_j V_j (u_j − u_i) ⊗ ∇_iW_ij with mirrored no-slip velocities at walls [1/s].
+    pub fn vorticity(&self) -> Vec<f64> {
+        let st = &self.state;
+        let support2 = self.kernel.support_radius().powi(2);
+        let kernel = self.kernel;
+        let m = self.mass;
+        self.pool.install(|| {
+            (0..st.pos.len())
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|i| {
+                    let xi = st.pos[i];
+                    let vi = st.vel[i];
+                    let mut w = 0.0;
+                    let (ix, iy) = {
+                        let c = st.cell_of[i] as usize;
+                        (c % st.cells.grid.nx, c / st.cells.grid.nx)
+                    };
+                    for r in st.cells.ranges(ix, iy).as_slice() {
+                        for j in r.start as usize..r.end as usize {
+                            let d = [xi[0] - st.pos[j][0] - r.shift_x, xi[1] - st.pos[j][1]];
+                            let r2 = d[0] * d[0] + d[1] * d[1];
+                            if r2 < support2 && r2 > 0.0 {
+                                let g = kernel.grad_factor(r2.sqrt()) * m / st.rho[j];
+                                let dv = [st.vel[j][0] - vi[0], st.vel[j][1] - vi[1]];
+                                w += g * (dv[1] * d[0] - dv[0] * d[1]);
+                            }
+                        }
+                    }
+                    for r in st.wall_cells.ranges(ix, iy).as_slice() {
+                        for k in r.start as usize..r.end as usize {
+                            let d = [
+                                xi[0] - st.wall_pos[k][0] - r.shift_x,
+                                xi[1] - st.wall_pos[k][1],
+                            ];
+                            let r2 = d[0] * d[0] + d[1] * d[1];
+                            if r2 < support2 && r2 > 0.0 {
+                                let g = kernel.grad_factor(r2.sqrt()) * st.wall_vol[k];
+                                let vk = st.wall_vel[k];
+                                let dv = [2.0 * (vk[0] - vi[0]), 2.0 * (vk[1] - vi[1])];
+                                w += g * (dv[1] * d[0] - dv[0] * d[1]);
+                            }
+                        }
+                    }
+                    w
+                })
+                .collect()
+        })
+    }
+
+    /// Number of worker threads of this solver.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+}
+
+impl<K: Kernel> FluidSolver<K> {
+    /// Bytes held by the state and the scratch arrays (capacities).
+    pub fn memory_bytes(&self) -> usize {
+        fn b<T>(v: &[T], cap: usize) -> usize {
+            let _ = v;
+            cap * std::mem::size_of::<T>()
+        }
+        let st = &self.state;
+        let sc = &self.scratch;
+        b(&st.pos, st.pos.capacity())
+            + b(&st.vel, st.vel.capacity())
+            + b(&st.rho, st.rho.capacity())
+            + b(&st.drho, st.drho.capacity())
+            + b(&st.kind, st.kind.capacity())
+            + b(&st.visc_norm, st.visc_norm.capacity())
+            + b(&st.grad_norm, st.grad_norm.capacity())
+            + b(&st.shift_vel, st.shift_vel.capacity())
+            + b(&st.cell_of, st.cell_of.capacity())
+            + st.cells.cell_start.capacity() * 8
+            + st.wall_cells.cell_start.capacity() * 8
+            + b(&st.wall_pos, st.wall_pos.capacity()) * 3
+            + b(&st.wall_vol, st.wall_vol.capacity())
+            + b(&st.wall_force, st.wall_force.capacity())
+            + b(&sc.p, sc.p.capacity())
+            + b(&sc.vol, sc.vol.capacity())
+            + b(&sc.acc, sc.acc.capacity())
+            + b(&sc.shift, sc.shift.capacity())
+            + b(&sc.grad_rho, sc.grad_rho.capacity())
+            + b(&sc.cells, sc.cells.capacity())
+            + b(&sc.order, sc.order.capacity())
+            + b(&sc.tmp2, sc.tmp2.capacity())
+            + b(&sc.tmp1, sc.tmp1.capacity())
+            + b(&sc.wall_normal, sc.wall_normal.capacity())
     }
 }

@@ -1,0 +1,135 @@
+//! `fsi bench fluid`: cost of one full fluid time step (both passes, body forces, buffers,
+//! shifting, the cell-list rebuild and sort, the blow-up checks) on the Turek–Hron CFD2 channel
+//! with cylinder and plate at three resolutions, at the acoustic CFL limit.
+
+use crate::SphError;
+use crate::geometry::ChannelGeometry;
+use crate::params::FluidParams;
+use crate::scene::{ParticleKind, Scene};
+use crate::solver::FluidSolver;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One benchmark measurement (one JSON line).
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    /// Fluid particles (without buffers).
+    pub particles: usize,
+    /// Fluid + buffer particles.
+    pub moving_particles: usize,
+    /// Dummy wall particles.
+    pub boundary_particles: usize,
+    /// Particle spacing [m].
+    pub dx: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Wall time per fluid particle per step [µs].
+    pub us_per_particle_step: f64,
+    /// Wall time per step [ms].
+    pub ms_per_step: f64,
+    /// Steps per simulated second at the acoustic limit, 1/Δt.
+    pub steps_per_simulated_second: f64,
+    /// Wall seconds per simulated second.
+    pub wall_s_per_simulated_s: f64,
+    /// Solver state and scratch memory per fluid particle [bytes].
+    pub memory_bytes_per_particle: f64,
+    /// Acoustic Courant number used.
+    pub cfl_acoustic: f64,
+    /// h/Δx.
+    pub h_over_dx: f64,
+}
+
+/// Options of [`bench`].
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// Particle spacings [m] (default 0.01, 0.005, 0.0025: about 10k, 40k, 160k particles).
+    pub dx: Vec<f64>,
+    /// Thread counts (default 1 and 2).
+    pub threads: Vec<usize>,
+    /// Wall-time budget per measurement [s] (default 3); at least 5 steps are timed.
+    pub seconds: f64,
+    /// Untimed warm-up steps (default 10).
+    pub warmup: usize,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        Self {
+            dx: vec![0.01, 0.005, 0.0025],
+            threads: vec![1, 2],
+            seconds: 3.0,
+            warmup: 10,
+        }
+    }
+}
+
+/// Run the benchmark; `each` is called with every result as soon as it is measured.
+pub fn bench(
+    opts: &BenchOptions,
+    mut each: impl FnMut(&BenchResult),
+) -> Result<Vec<BenchResult>, SphError> {
+    let mut out = Vec::new();
+    for &dx in &opts.dx {
+        for &threads in &opts.threads {
+            let mean = 1.0;
+            let params = FluidParams {
+                dx,
+                u_ref: 1.5 * mean,
+                sound_speed: 15.0 * mean,
+                threads,
+                ..FluidParams::default()
+            };
+            let mut geom = ChannelGeometry::turek_hron(mean, true);
+            if let crate::ChannelEnds::Open(ref mut inflow) = geom.ends {
+                inflow.ramp_time = 0.0;
+            }
+            let mut scene = Scene::channel(&geom, &params)?;
+            // start from the developed inflow profile so that particles move and buffers work
+            let h = geom.height;
+            for (p, v) in scene.pos.iter().zip(scene.vel.iter_mut()) {
+                let s = p[1] / h;
+                *v = [6.0 * mean * s * (1.0 - s), 0.0];
+            }
+            let mut solver = FluidSolver::new(scene, params.clone())?;
+            for _ in 0..opts.warmup {
+                solver.step()?;
+            }
+            let start = Instant::now();
+            let mut steps = 0u64;
+            let mut dt_sum = 0.0;
+            while steps < 5 || start.elapsed().as_secs_f64() < opts.seconds {
+                let info = solver.step()?;
+                dt_sum += info.dt;
+                steps += 1;
+            }
+            let wall = start.elapsed().as_secs_f64();
+            let n = solver
+                .state()
+                .kind
+                .iter()
+                .filter(|&&k| k == ParticleKind::Fluid)
+                .count();
+            let dt = dt_sum / steps as f64;
+            let r = BenchResult {
+                particles: n,
+                moving_particles: solver.moving_count(),
+                boundary_particles: solver.boundary_count(),
+                dx,
+                threads: solver.threads(),
+                steps,
+                us_per_particle_step: wall * 1e6 / (steps as f64 * n as f64),
+                ms_per_step: wall * 1e3 / steps as f64,
+                steps_per_simulated_second: 1.0 / dt,
+                wall_s_per_simulated_s: wall / dt_sum,
+                memory_bytes_per_particle: solver.memory_bytes() as f64 / n as f64,
+                cfl_acoustic: params.cfl_acoustic,
+                h_over_dx: params.h_over_dx,
+            };
+            each(&r);
+            out.push(r);
+        }
+    }
+    Ok(out)
+}

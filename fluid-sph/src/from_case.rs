@@ -1,0 +1,81 @@
+//! Fluid parameters and geometry from a case file (fsi-cases).
+
+use crate::SphError;
+use crate::geometry::{BodyMotion, ChannelEnds, ChannelGeometry, Cylinder, ParabolicInflow, Plate};
+use crate::params::{DensityDiffusion, FluidParams};
+use fsi_cases::{Case, PlateModel};
+
+/// The channel, cylinder and plate of a case, with the inflow of its `[fluid]` table. An elastic
+/// plate becomes a driven body (its kinematics come from the structural solver); a rigid plate
+/// is fixed. A mean inflow of 0 closes the channel ends with walls.
+pub fn geometry_from_case(case: &Case) -> Result<ChannelGeometry, SphError> {
+    let fluid = case
+        .fluid
+        .as_ref()
+        .ok_or_else(|| SphError::Setup(format!("case {} has no [fluid] table", case.name)))?;
+    let cylinder = case.cylinder.as_ref().map(|c| Cylinder {
+        centre: c.centre,
+        radius: c.radius,
+    });
+    let plate = case.plate.as_ref().map(|p| Plate {
+        length: p.length,
+        thickness: p.thickness,
+        y_offset: p.offset,
+        motion: match p.model {
+            PlateModel::Rigid => BodyMotion::Fixed,
+            _ => BodyMotion::Driven,
+        },
+    });
+    let ends = if fluid.mean_inflow > 0.0 {
+        ChannelEnds::Open(ParabolicInflow {
+            mean: fluid.mean_inflow,
+            y0: 0.0,
+            height: case.channel.height,
+            ramp_time: fluid.ramp_time,
+        })
+    } else {
+        ChannelEnds::Closed
+    };
+    Ok(ChannelGeometry {
+        length: case.channel.length,
+        height: case.channel.height,
+        cylinder,
+        plate,
+        ends,
+    })
+}
+
+/// Fluid parameters of a case: ρ0, ν, Δx, h/Δx, c0 (the case's resolved sound speed, default
+/// 10 × the peak inflow), δ (0 = no diffusion), shifting on/off, and the case's `cfl` as the
+/// acoustic Courant number of Δt = cfl · h/(c0 + |v|max). U_ref for shifting is the peak
+/// inflow 1.5 Ū (or c0/10 without inflow). All other knobs keep their [`FluidParams`] defaults.
+pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
+    let f = case
+        .fluid
+        .as_ref()
+        .ok_or_else(|| SphError::Setup(format!("case {} has no [fluid] table", case.name)))?;
+    let c0 = f.resolved_sound_speed();
+    let peak = f.peak_inflow();
+    let mut p = FluidParams {
+        rho0: f.density,
+        nu: f.viscosity,
+        dx: f.dx,
+        h_over_dx: f.h_over_dx,
+        sound_speed: c0,
+        u_ref: if peak > 0.0 { peak } else { 0.1 * c0 },
+        cfl_acoustic: f.cfl,
+        density_diffusion: if f.density_diffusion > 0.0 {
+            DensityDiffusion::MolteniColagrossi {
+                delta: f.density_diffusion,
+            }
+        } else {
+            DensityDiffusion::None
+        },
+        ..FluidParams::default()
+    };
+    if !f.shifting {
+        p.shifting = None;
+    }
+    p.validate()?;
+    Ok(p)
+}

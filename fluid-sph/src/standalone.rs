@@ -1,0 +1,489 @@
+//! The fluid run on its own (CFD1–3 and other fluid-only scenes): the entry point of the
+//! `fluid-sph run` binary and of the coupler's `fsi run` for fluid-only cases.
+//!
+//! Writes into an existing run directory (DESIGN §9, created by the caller with `case.toml`):
+//!
+//! * `probes.csv` (fsi-reference's `ProbeWriter`): `t, ux_A, uy_A, drag, lift` (point A empty:
+//!   the plate is rigid here) plus `NAME_ux, NAME_uy` for every `[[run.probes]]` point
+//!   (Shepard-interpolated fluid velocity). Drag and lift are the fluid forces on all tracked
+//!   bodies (cylinder + plate), the exact reciprocal of the fluid–wall pair forces, **averaged
+//!   over each probe interval** (the mean over the fluid steps in it).
+//! * `vtk/fluid_NNNNNN.vtp` + `vtk/fluid.pvd` (velocity, pressure, density, vorticity, kind) and
+//!   `vtk/walls.vtp` + `vtk/walls.pvd` (boundary particles with their body and the force on
+//!   them) every `run.output_interval`.
+//! * `summary.json`: `drag`, `lift` as numbers for steady cases (the time average over the last
+//!   `steady_window_s`, by fsi-reference's `settled`) or `{mean, amplitude, frequency_hz}` for
+//!   periodic ones (fsi-reference's `last_full_period` on the probe series smoothed by a centred
+//!   moving average of `force_filter_s`, which removes the acoustic noise of the weakly
+//!   compressible fluid; the unfiltered result is kept under `fluid_sph.unfiltered`),
+//!   `fluid.particles`, `fluid.dx`, `fluid.steps`, the Featflow comparison for benchmark cases,
+//!   and a `fluid_sph` object with the numerics and the cost.
+//! * `log.txt`: start and end lines, and the error of a failed run.
+//!
+//! A blow-up stops the run with the time, the particle's position and the quantity, writes a
+//! failed summary and returns the error; nothing non-finite is ever written.
+
+use crate::SphError;
+use crate::from_case::{geometry_from_case, params_from_case};
+use crate::scene::Scene;
+use crate::solver::FluidSolver;
+use crate::vtk::{PointArray, PvdSeries, write_vtp};
+use fsi_cases::Case;
+use fsi_reference::summary::{Comparison, FluidSummary, ReferenceSection};
+use fsi_reference::{
+    LogWriter, Measured, PeriodOptions, ProbeRow, Quantity, ReferenceTable, RunDir, RunDirError,
+    RunStatus, SignalKind, Summary, TimeSeries, last_full_period, settled,
+};
+use serde_json::json;
+use std::time::Instant;
+
+/// Name this participant writes under in `log.txt`.
+pub const PARTICIPANT: &str = "fluid-sph";
+
+/// Options of [`run`] that are not part of the case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StandaloneOptions {
+    /// Write the ParaView series (default true).
+    pub vtk: bool,
+    /// Print a progress line to stderr (default true).
+    pub progress: bool,
+    /// Worker threads, 0 = all cores (default 0).
+    pub threads: usize,
+    /// Width of the centred moving average applied to drag and lift before the periodic
+    /// analysis [s] (default 0.02: attenuates a 4.4 Hz lift by 1.3 %, the acoustic noise
+    /// above 50 Hz by more than 10×).
+    pub force_filter_s: f64,
+    /// Trailing window of the steady analysis [s] (default 1.0, at most half the run).
+    pub steady_window_s: f64,
+}
+
+impl Default for StandaloneOptions {
+    fn default() -> Self {
+        Self {
+            vtk: true,
+            progress: true,
+            threads: 0,
+            force_filter_s: 0.02,
+            steady_window_s: 1.0,
+        }
+    }
+}
+
+/// Errors of a standalone run.
+#[derive(Debug, thiserror::Error)]
+pub enum StandaloneError {
+    /// Setup, blow-up or output of the fluid.
+    #[error(transparent)]
+    Fluid(#[from] SphError),
+    /// Writing the run directory failed.
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
+}
+
+/// What a finished run produced.
+#[derive(Debug, Clone)]
+pub struct StandaloneOutcome {
+    /// The summary as written.
+    pub summary: Summary,
+    /// Fluid steps.
+    pub steps: u64,
+}
+
+fn say(log: &mut LogWriter, opts: &StandaloneOptions, text: &str) -> Result<(), RunDirError> {
+    if opts.progress {
+        eprintln!("{PARTICIPANT}: {text}");
+    }
+    log.from(PARTICIPANT, text)
+}
+
+/// Run a fluid-only case into `run_dir`.
+pub fn run(
+    case: &Case,
+    run_dir: &RunDir,
+    opts: &StandaloneOptions,
+) -> Result<StandaloneOutcome, StandaloneError> {
+    let start = Instant::now();
+    let mut log = run_dir.log_writer()?;
+    say(&mut log, opts, &format!("start {}", case.name))?;
+    match run_inner(case, run_dir, opts, &mut log, start) {
+        Ok(o) => Ok(o),
+        Err((e, progress)) => {
+            let text = e.to_string();
+            let mut s = Summary::failed(&case.name, &text);
+            s.wall_time_s = start.elapsed().as_secs_f64();
+            if let Some((t, steps, particles, dx, threads)) = progress {
+                s.sim_time_s = t;
+                s.threads = threads;
+                s.fluid = Some(FluidSummary {
+                    particles: particles as u64,
+                    dx,
+                    steps,
+                });
+            }
+            let _ = log.from(PARTICIPANT, &format!("error: {text}"));
+            run_dir.write_summary(&s)?;
+            Err(e)
+        }
+    }
+}
+
+type Progress = Option<(f64, u64, usize, f64, usize)>;
+
+fn run_inner(
+    case: &Case,
+    run_dir: &RunDir,
+    opts: &StandaloneOptions,
+    log: &mut LogWriter,
+    start: Instant,
+) -> Result<StandaloneOutcome, (StandaloneError, Progress)> {
+    let fail = |e: StandaloneError| (e, None);
+    let geom = geometry_from_case(case).map_err(|e| fail(e.into()))?;
+    if geom.plate.map(|p| p.motion) == Some(crate::BodyMotion::Driven) {
+        return Err(fail(
+            SphError::Setup(
+                "the plate is elastic: a standalone fluid run needs plate.model = \"rigid\" \
+                 (the coupler drives an elastic plate)"
+                    .into(),
+            )
+            .into(),
+        ));
+    }
+    let mut params = params_from_case(case).map_err(|e| fail(e.into()))?;
+    params.threads = opts.threads;
+    let scene = Scene::channel(&geom, &params).map_err(|e| fail(e.into()))?;
+    let mut solver = FluidSolver::new(scene, params.clone()).map_err(|e| fail(e.into()))?;
+    let threads = solver.threads();
+    let end_time = case.run.end_time;
+    say(
+        log,
+        opts,
+        &format!(
+            "{} fluid + {} buffer + {} boundary particles, dx = {} m, h = {:.4} m, c0 = {} m/s, \
+             {} threads, t_end = {end_time} s",
+            solver.fluid_count(),
+            solver.moving_count() - solver.fluid_count(),
+            solver.boundary_count(),
+            params.dx,
+            params.h(),
+            params.sound_speed,
+            threads
+        ),
+    )
+    .map_err(|e| fail(e.into()))?;
+
+    let probe_names: Vec<String> = case
+        .run
+        .probes
+        .iter()
+        .flat_map(|p| [format!("{}_ux", p.name), format!("{}_uy", p.name)])
+        .collect();
+    let cols: Vec<&str> = probe_names.iter().map(|s| s.as_str()).collect();
+    let mut probes = run_dir.probe_writer(&cols).map_err(|e| fail(e.into()))?;
+    let vtk_dir = run_dir.vtk_dir();
+    let mut fluid_pvd = PvdSeries::new(vtk_dir.join("fluid.pvd"));
+    let mut walls_pvd = PvdSeries::new(vtk_dir.join("walls.pvd"));
+    if opts.vtk {
+        std::fs::create_dir_all(&vtk_dir).map_err(|source| {
+            fail(
+                SphError::Io {
+                    path: vtk_dir.display().to_string(),
+                    source,
+                }
+                .into(),
+            )
+        })?;
+    }
+
+    let tracked: Vec<usize> = (0..solver.bodies().len())
+        .filter(|&b| solver.bodies()[b].track_force)
+        .collect();
+    let probe_interval = case.run.probe_interval;
+    let output_interval = case.run.output_interval;
+    let tol = 1e-9;
+    let mut next_probe = 0.0;
+    let mut next_output = 0.0;
+    let mut snapshot = 0usize;
+    let mut impulse = [0.0f64; 2];
+    let mut impulse_t = 0.0;
+    let (mut ts, mut drag, mut lift) = (Vec::new(), Vec::new(), Vec::new());
+    let mut last_progress = Instant::now();
+    let progress_of = |s: &FluidSolver| -> Progress {
+        Some((
+            s.time(),
+            s.steps(),
+            s.fluid_count(),
+            s.params().dx,
+            s.threads(),
+        ))
+    };
+    loop {
+        let t = solver.time();
+        // probes (interval means of the forces; the first row at t = 0 holds the initial force)
+        if t >= next_probe - tol {
+            let f = if impulse_t > 0.0 {
+                [impulse[0] / impulse_t, impulse[1] / impulse_t]
+            } else {
+                total_force(&solver, &tracked)
+            };
+            let mut extra = Vec::with_capacity(probe_names.len());
+            for p in &case.run.probes {
+                let v = solver.velocity_at(p.at).unwrap_or([0.0; 2]);
+                extra.extend_from_slice(&v);
+            }
+            let has_body = !tracked.is_empty();
+            probes
+                .write(
+                    &ProbeRow {
+                        t,
+                        ux_a: None,
+                        uy_a: None,
+                        drag: has_body.then_some(f[0]),
+                        lift: has_body.then_some(f[1]),
+                    },
+                    &extra,
+                )
+                .map_err(|e| (e.into(), progress_of(&solver)))?;
+            if has_body && t > 0.0 {
+                ts.push(t);
+                drag.push(f[0]);
+                lift.push(f[1]);
+            }
+            impulse = [0.0; 2];
+            impulse_t = 0.0;
+            while next_probe <= t + tol {
+                next_probe += probe_interval;
+            }
+        }
+        if opts.vtk && t >= next_output - tol {
+            write_snapshot(&solver, &vtk_dir, snapshot, &mut fluid_pvd, &mut walls_pvd)
+                .map_err(|e| (e.into(), progress_of(&solver)))?;
+            snapshot += 1;
+            while next_output <= t + tol {
+                next_output += output_interval;
+            }
+        }
+        if t >= end_time - tol {
+            break;
+        }
+        let dt = solver
+            .time_step_limits()
+            .dt()
+            .min(next_probe - t)
+            .min(end_time - t);
+        solver
+            .step_dt(dt)
+            .map_err(|e| (e.into(), progress_of(&solver)))?;
+        let f = total_force(&solver, &tracked);
+        impulse[0] += f[0] * dt;
+        impulse[1] += f[1] * dt;
+        impulse_t += dt;
+        if opts.progress && last_progress.elapsed().as_secs_f64() > 2.0 {
+            last_progress = Instant::now();
+            let wall = start.elapsed().as_secs_f64();
+            let rate = solver.steps() as f64 / wall;
+            let sim_rate = solver.time() / wall;
+            let eta = (end_time - solver.time()) / sim_rate.max(1e-12);
+            eprint!(
+                "\r{PARTICIPANT}: t = {:.4}/{end_time} s, {} steps, {:.0} steps/s, ETA {:.0} s   ",
+                solver.time(),
+                solver.steps(),
+                rate,
+                eta
+            );
+        }
+    }
+    if opts.progress {
+        eprintln!();
+    }
+
+    // summary
+    let mut summary = Summary::new(&case.name, RunStatus::Ok);
+    summary.wall_time_s = start.elapsed().as_secs_f64();
+    summary.sim_time_s = solver.time();
+    summary.threads = threads;
+    summary.fluid = Some(FluidSummary {
+        particles: solver.fluid_count() as u64,
+        dx: params.dx,
+        steps: solver.steps(),
+    });
+    let kind = fsi_reference::report::case_kind(&case.name);
+    let mut notes = serde_json::Map::new();
+    let mut unfiltered = serde_json::Map::new();
+    if !ts.is_empty() {
+        for (q, y) in [(Quantity::Drag, &drag), (Quantity::Lift, &lift)] {
+            match measure(&ts, y, kind, opts) {
+                Ok((m, raw)) => {
+                    summary.set_measured(q, m);
+                    if let Some(r) = raw {
+                        unfiltered.insert(
+                            q.column().to_string(),
+                            serde_json::to_value(r).unwrap_or_default(),
+                        );
+                    }
+                }
+                Err(e) => {
+                    notes.insert(q.column().to_string(), json!(e));
+                }
+            }
+        }
+    }
+    if let Ok(table) = ReferenceTable::embedded() {
+        let mut section = ReferenceSection::default();
+        for q in [Quantity::Drag, Quantity::Lift] {
+            if let (Some(m), Some(r)) = (summary.measured(q), table.finest(&case.name, q)) {
+                section.set(q, Comparison::new(&m, r));
+            }
+        }
+        summary.reference = (!section.is_empty()).then_some(section);
+    }
+    let st = solver.state();
+    summary.extra.insert(
+        "fluid_sph".to_string(),
+        json!({
+            "params": params,
+            "moving_particles": solver.moving_count(),
+            "boundary_particles": solver.boundary_count(),
+            "threads": threads,
+            "steps_per_wall_second": solver.steps() as f64 / summary.wall_time_s.max(1e-12),
+            "us_per_particle_step": summary.wall_time_s * 1e6
+                / (solver.steps().max(1) as f64 * solver.moving_count().max(1) as f64),
+            "mass_in_kg_per_m": st.mass_in,
+            "mass_out_kg_per_m": st.mass_out,
+            "mass_backflow_kg_per_m": st.mass_backflow,
+            "force_filter_s": opts.force_filter_s,
+            "analysis_kind": match kind { Some(SignalKind::Periodic) => "periodic", _ => "steady" },
+            "unfiltered": unfiltered,
+            "analysis_errors": notes,
+        }),
+    );
+    run_dir
+        .write_summary(&summary)
+        .map_err(|e| (e.into(), progress_of(&solver)))?;
+    say(
+        log,
+        opts,
+        &format!(
+            "done: t = {:.4} s, {} steps, {:.1} s wall, drag {:?}, lift {:?}",
+            solver.time(),
+            solver.steps(),
+            summary.wall_time_s,
+            summary.drag,
+            summary.lift
+        ),
+    )
+    .map_err(|e| (e.into(), progress_of(&solver)))?;
+    Ok(StandaloneOutcome {
+        summary,
+        steps: solver.steps(),
+    })
+}
+
+fn total_force(s: &FluidSolver, tracked: &[usize]) -> [f64; 2] {
+    let f = s.body_forces();
+    tracked
+        .iter()
+        .fold([0.0; 2], |a, &b| [a[0] + f[b][0], a[1] + f[b][1]])
+}
+
+/// Centred moving average of width `w` [s] on a uniformly sampled series.
+fn smooth(t: &[f64], y: &[f64], w: f64) -> Vec<f64> {
+    if t.len() < 3 || w <= 0.0 {
+        return y.to_vec();
+    }
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let half = (0.5 * w / dt).round() as usize;
+    let mut prefix = vec![0.0; y.len() + 1];
+    for i in 0..y.len() {
+        prefix[i + 1] = prefix[i] + y[i];
+    }
+    (0..y.len())
+        .map(|i| {
+            let a = i.saturating_sub(half);
+            let b = (i + half + 1).min(y.len());
+            (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect()
+}
+
+#[derive(serde::Serialize)]
+struct Raw {
+    mean: f64,
+    amplitude: f64,
+    frequency_hz: f64,
+}
+
+fn measure(
+    t: &[f64],
+    y: &[f64],
+    kind: Option<SignalKind>,
+    opts: &StandaloneOptions,
+) -> Result<(Measured, Option<Raw>), String> {
+    match kind {
+        Some(SignalKind::Periodic) => {
+            let filtered = smooth(t, y, opts.force_filter_s);
+            let ts = TimeSeries::new(t.to_vec(), filtered).map_err(|e| e.to_string())?;
+            let p = last_full_period(&ts, &PeriodOptions::default()).map_err(|e| e.to_string())?;
+            let raw = TimeSeries::new(t.to_vec(), y.to_vec())
+                .ok()
+                .and_then(|r| last_full_period(&r, &PeriodOptions::default()).ok())
+                .map(|r| Raw {
+                    mean: r.mean,
+                    amplitude: r.amplitude,
+                    frequency_hz: r.frequency_hz,
+                });
+            Ok((
+                Measured::Periodic {
+                    mean: p.mean,
+                    amplitude: p.amplitude,
+                    frequency_hz: p.frequency_hz,
+                },
+                raw,
+            ))
+        }
+        _ => {
+            let ts = TimeSeries::new(t.to_vec(), y.to_vec()).map_err(|e| e.to_string())?;
+            let window = opts.steady_window_s.min(0.5 * ts.span());
+            let s = settled(&ts, window).map_err(|e| e.to_string())?;
+            Ok((Measured::Steady(s.value), None))
+        }
+    }
+}
+
+fn write_snapshot(
+    s: &FluidSolver,
+    dir: &std::path::Path,
+    k: usize,
+    fluid_pvd: &mut PvdSeries,
+    walls_pvd: &mut PvdSeries,
+) -> Result<(), SphError> {
+    let st = s.state();
+    let p: Vec<f64> = st.rho.iter().map(|&r| s.pressure_of(r)).collect();
+    let w = s.vorticity();
+    let kind: Vec<i32> = st.kind.iter().map(|&k| k as i32).collect();
+    let name = format!("fluid_{k:06}.vtp");
+    write_vtp(
+        &dir.join(&name),
+        &st.pos,
+        &[
+            PointArray::Vector("velocity", &st.vel),
+            PointArray::Scalar("pressure", &p),
+            PointArray::Scalar("density", &st.rho),
+            PointArray::Scalar("vorticity", &w),
+            PointArray::Int("kind", &kind),
+        ],
+    )?;
+    fluid_pvd.push(s.time(), &name)?;
+    let wname = format!("walls_{k:06}.vtp");
+    let body: Vec<i32> = st.wall_body.iter().map(|&b| b as i32).collect();
+    write_vtp(
+        &dir.join(&wname),
+        &st.wall_pos,
+        &[
+            PointArray::Vector("velocity", &st.wall_vel),
+            PointArray::Vector("force", &st.wall_force),
+            PointArray::Int("body", &body),
+        ],
+    )?;
+    walls_pvd.push(s.time(), &wname)?;
+    Ok(())
+}
