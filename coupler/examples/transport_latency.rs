@@ -60,12 +60,13 @@ fn main() -> Result<()> {
         "iceoryx2 request/response + event WaitSet, {round_trips} round trips per size (after 200 warm-up)"
     );
     println!(
-        "{:>8} {:>10} {:>10} {:>10} {:>10}",
-        "f64", "mean µs", "p50 µs", "p99 µs", "max µs"
+        "{:>8} {:>10} {:>10} {:>10} {:>10} {:>12}",
+        "f64", "mean µs", "p50 µs", "p99 µs", "max µs", "handler µs"
     );
     for n in SIZES {
         let input: Vec<f64> = (0..n).map(|i| i as f64).collect();
         let mut times = Vec::with_capacity(round_trips);
+        let mut busy0 = link.timing("echo");
         for k in 0..round_trips + 200 {
             let cmd = Command::Advance {
                 window: k as u64,
@@ -81,13 +82,16 @@ fn main() -> Result<()> {
             }
             if k >= 200 {
                 times.push(dt);
+            } else {
+                busy0 = link.timing("echo");
             }
         }
         times.sort();
         let us = |d: Duration| d.as_secs_f64() * 1e6;
         let mean = times.iter().map(|d| us(*d)).sum::<f64>() / times.len() as f64;
+        let busy = (link.timing("echo").busy_s - busy0.busy_s) / times.len() as f64 * 1e6;
         println!(
-            "{n:>8} {mean:>10.1} {:>10.1} {:>10.1} {:>10.1}",
+            "{n:>8} {mean:>10.1} {:>10.1} {:>10.1} {:>10.1} {busy:>12.1}",
             us(times[times.len() / 2]),
             us(times[times.len() * 99 / 100]),
             us(times[times.len() - 1])

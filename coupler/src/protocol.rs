@@ -70,6 +70,9 @@ pub struct Header {
     pub t: f64,
     /// Window length Δt_c (s).
     pub dt: f64,
+    /// Replies: seconds the participant spent doing the command (its handler), so that the
+    /// coupler can tell transport time from compute time; 0 in requests.
+    pub busy_s: f64,
     /// Number of `f64` words in the payload.
     pub payload_len: u64,
     /// Number of UTF-8 bytes of text at the start of the payload (error replies); 0 otherwise.
@@ -306,6 +309,7 @@ impl Header {
             step: 0,
             t: 0.0,
             dt: 0.0,
+            busy_s: 0.0,
             payload_len: 0,
             text_len: 0,
             case_hash,

@@ -318,9 +318,27 @@ fn iteration_cap_strict_is_an_error_lenient_is_logged() {
     assert!(rec.residual > 1e-8);
     assert_eq!(pair.accepts, 1);
     // The run goes on with the next window.
-    cl.advance_window(&mut pair, window(1)).unwrap();
+    let rec1 = cl.advance_window(&mut pair, window(1)).unwrap();
     assert_eq!(cl.stats().unconverged_windows, 2);
     assert_eq!(cl.stats().windows, 2);
+    // Logged as unconverged in coupling.csv.
+    let path = std::env::temp_dir().join(format!("coupling-{}.csv", std::process::id()));
+    let mut log = fsi_reference::CouplingLogWriter::create(&path).unwrap();
+    log.write(&rec.coupling_record()).unwrap();
+    log.write(&rec1.coupling_record()).unwrap();
+    drop(log);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "window,t,iterations,residual,omega,converged");
+    assert!(
+        rows[1].starts_with("0,") && rows[1].ends_with(",false"),
+        "{text}"
+    );
+    assert!(
+        rows[2].starts_with("1,") && rows[2].ends_with(",false"),
+        "{text}"
+    );
 }
 
 #[test]

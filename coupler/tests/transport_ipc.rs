@@ -38,6 +38,7 @@ fn peer_process() {
     );
     let settings = IpcSettings::for_interface(1000, 4);
     match mode {
+        "fail" => std::process::exit(2),
         "stale" => {
             let run = RunId::from_env().unwrap().unwrap();
             let mut coupler = IpcCoupler::new(&run, &[name], settings.clone()).unwrap();
@@ -486,4 +487,56 @@ fn sigterm_ends_a_waiting_participant_cleanly() {
         err.is_peer_gone() && err.participant() == Some("solid"),
         "{err}"
     );
+}
+
+#[test]
+fn participant_failing_at_start_up_is_reported_at_once() {
+    let run = RunId::generate();
+    let child = Arc::new(Mutex::new(spawn_peer(&run, "solid", 1, "fail", 0.0)));
+    let mut coupler = IpcCoupler::new(&run, &["solid"], settings()).unwrap();
+    coupler.set_exit_check(exit_check(&child));
+    let start = Instant::now();
+    let err = coupler.wait_for_participants().unwrap_err();
+    assert!(
+        start.elapsed() < Duration::from_secs(10),
+        "{:?}",
+        start.elapsed()
+    );
+    let text = err.to_string();
+    assert!(
+        matches!(err, TransportError::PeerExited { .. })
+            && text.contains("solid")
+            && text.contains("exit status: 2"),
+        "{text}"
+    );
+}
+
+#[test]
+fn hanging_participant_times_out_by_name() {
+    let run = RunId::generate();
+    let child = Arc::new(Mutex::new(spawn_peer(&run, "fluid", 1, "slow", 0.0)));
+    let mut coupler = IpcCoupler::new(&run, &["fluid"], settings()).unwrap();
+    coupler.set_exit_check(exit_check(&child));
+    let timeouts = ReplyTimeouts {
+        setup: Duration::from_secs(30),
+        command: Duration::from_millis(800),
+    };
+    let mut link = CouplerLink::new(coupler, 1, timeouts);
+    let mut out = Vec::new();
+    link.call("fluid", &Cmd::Setup, &[], &mut out).unwrap();
+    let start = Instant::now();
+    let err = link
+        .call("fluid", &advance(0, 0), &[1.0], &mut out)
+        .unwrap_err();
+    let waited = start.elapsed();
+    assert!(
+        matches!(&err, TransportError::Timeout { participant, command: "advance", .. } if participant == "fluid"),
+        "{err}"
+    );
+    assert!(
+        waited >= Duration::from_millis(800) && waited < Duration::from_secs(5),
+        "{waited:?}"
+    );
+    child.lock().unwrap().kill().unwrap();
+    child.lock().unwrap().wait().unwrap();
 }

@@ -150,6 +150,9 @@ mod tests {
                         output.extend(input.iter().map(|v| 2.0 * v + *iteration as f64));
                     }
                     Command::Setup => output.extend_from_slice(&[1.0, 2.0, 3.0]),
+                    Command::Write { .. } => {
+                        std::thread::sleep(std::time::Duration::from_millis(20))
+                    }
                     _ => {}
                 }
                 Ok(())
@@ -203,8 +206,17 @@ mod tests {
             }
             e => panic!("unexpected {e}"),
         }
+        // The participant reports its handler time: 20 ms of Write out of the wall time.
+        let before = link.timing("echo");
+        link.call("echo", &Command::Write { step: 1, t: 0.0 }, &[], &mut out)
+            .unwrap();
+        let after = link.timing("echo");
+        assert_eq!(after.calls, before.calls + 1);
+        assert!(after.busy_s - before.busy_s >= 0.02, "{after:?}");
+        assert!(after.wall_s - before.wall_s >= after.busy_s - before.busy_s);
         link.call("echo", &Command::Finish, &[], &mut out).unwrap();
         assert_eq!(worker.join().unwrap().unwrap(), ServeEnd::Finished);
+        assert_eq!(link.timing("echo").calls, 6);
 
         // The participant's thread has ended: the next request reports it dead, by name.
         let err = link

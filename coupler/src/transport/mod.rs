@@ -20,7 +20,7 @@
 pub mod in_process;
 pub mod ipc;
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crate::protocol::{
     Command, CommandCode, ErrorCode, Header, KIND_REPLY, KIND_REQUEST, ProtocolError, Status,
@@ -212,7 +212,28 @@ impl Default for ReplyTimeouts {
 struct Outstanding {
     participant: String,
     next_sequence: u64,
-    pending: Option<(u64, CommandCode)>,
+    pending: Option<(u64, CommandCode, Instant)>,
+    timing: LinkTiming,
+}
+
+/// Time spent on the requests to one participant, to separate transport cost from compute.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinkTiming {
+    /// Requests answered (Ok or error).
+    pub calls: u64,
+    /// Wall time from sending each request to having its reply (s), summed.
+    pub wall_s: f64,
+    /// Time the participant reported spending in its handler (s), summed
+    /// ([`Header::busy_s`]).
+    pub busy_s: f64,
+}
+
+impl LinkTiming {
+    /// Wall time not spent in the participant's handler: transport, wake-ups, and the
+    /// participant's own overhead around the handler (s).
+    pub fn overhead_s(&self) -> f64 {
+        (self.wall_s - self.busy_s).max(0.0)
+    }
 }
 
 /// The coupler side of the protocol over any [`CouplerTransport`]: numbered requests, checked
@@ -258,6 +279,7 @@ impl<T: CouplerTransport> CouplerLink<T> {
                     participant: participant.to_owned(),
                     next_sequence: 1,
                     pending: None,
+                    timing: LinkTiming::default(),
                 });
                 self.states.len() - 1
             }
@@ -284,8 +306,16 @@ impl<T: CouplerTransport> CouplerLink<T> {
         st.next_sequence += 1;
         let header = Header::request(command, seq, case_hash, input.len());
         self.transport.send(participant, &header, input)?;
-        self.state(participant).pending = Some((seq, command.code()));
+        self.state(participant).pending = Some((seq, command.code(), Instant::now()));
         Ok(())
+    }
+
+    /// The time spent on requests to `participant` so far (zero if never called).
+    pub fn timing(&self, participant: &str) -> LinkTiming {
+        self.states
+            .iter()
+            .find(|s| s.participant == participant)
+            .map_or_else(LinkTiming::default, |s| s.timing)
     }
 
     /// Waits for the reply of `participant` to the request sent by [`Self::start`], checks it
@@ -296,7 +326,7 @@ impl<T: CouplerTransport> CouplerLink<T> {
         participant: &str,
         output: &mut Vec<f64>,
     ) -> Result<Header, TransportError> {
-        let Some((seq, code)) = self.state(participant).pending else {
+        let Some((seq, code, sent)) = self.state(participant).pending else {
             return Err(TransportError::Sequence {
                 participant: participant.to_owned(),
                 detail: "no request outstanding",
@@ -308,8 +338,14 @@ impl<T: CouplerTransport> CouplerLink<T> {
             self.timeouts.command
         };
         let result = self.transport.receive(participant, timeout, output);
-        self.state(participant).pending = None;
+        let st = self.state(participant);
+        st.pending = None;
         let header = result?;
+        st.timing.calls += 1;
+        st.timing.wall_s += sent.elapsed().as_secs_f64();
+        if header.busy_s.is_finite() && header.busy_s > 0.0 {
+            st.timing.busy_s += header.busy_s;
+        }
         let protocol = |source| TransportError::Protocol {
             participant: participant.to_owned(),
             source,
@@ -422,6 +458,7 @@ impl<T: ParticipantTransport> ParticipantServer<T> {
                 Err(e) => return Err(e),
             };
             self.output.clear();
+            let mut busy_s = 0.0;
             let outcome = self.check(&request).and_then(|command| {
                 if !self.set_up && !matches!(command, Command::Setup | Command::Finish) {
                     return Err(HandlerError {
@@ -429,14 +466,18 @@ impl<T: ParticipantTransport> ParticipantServer<T> {
                         message: format!("`{}` before `setup`", command.code().name()),
                     });
                 }
-                handler(&command, &self.input, &mut self.output).map(|()| command)
+                let start = Instant::now();
+                let done = handler(&command, &self.input, &mut self.output);
+                busy_s = start.elapsed().as_secs_f64();
+                done.map(|()| command)
             });
             match outcome {
                 Ok(command) => {
                     if command == Command::Setup {
                         self.set_up = true;
                     }
-                    let h = Header::reply_ok(&request, self.case_hash, self.output.len());
+                    let mut h = Header::reply_ok(&request, self.case_hash, self.output.len());
+                    h.busy_s = busy_s;
                     self.transport.reply(&h, &self.output)?;
                     if command == Command::Finish {
                         return Ok(ServeEnd::Finished);
@@ -445,8 +486,9 @@ impl<T: ParticipantTransport> ParticipantServer<T> {
                 Err(e) => {
                     self.output.clear();
                     let n = encode_text(&e.message, &mut self.output);
-                    let h =
+                    let mut h =
                         Header::reply_error(&request, self.case_hash, e.code, n, self.output.len());
+                    h.busy_s = busy_s;
                     self.transport.reply(&h, &self.output)?;
                 }
             }
