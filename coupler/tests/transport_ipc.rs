@@ -39,6 +39,19 @@ fn peer_process() {
     let settings = IpcSettings::for_interface(1000, 4);
     match mode {
         "fail" => std::process::exit(2),
+        "coupler" => {
+            // A coupler process: one Setup to participant `name`, then wait to be killed.
+            let run = RunId::from_env().unwrap().unwrap();
+            let mut link = CouplerLink::new(
+                IpcCoupler::new(&run, &[name], settings).unwrap(),
+                hash,
+                ReplyTimeouts::default(),
+            );
+            let mut out = Vec::new();
+            link.call(name, &Cmd::Setup, &[], &mut out).unwrap();
+            println!("COUPLER-READY");
+            std::thread::sleep(Duration::from_secs(120));
+        }
         "stale" => {
             let run = RunId::from_env().unwrap().unwrap();
             let mut coupler = IpcCoupler::new(&run, &[name], settings.clone()).unwrap();
@@ -539,4 +552,38 @@ fn hanging_participant_times_out_by_name() {
     );
     child.lock().unwrap().kill().unwrap();
     child.lock().unwrap().wait().unwrap();
+}
+
+#[test]
+fn participant_ends_when_the_coupler_is_sigkilled() {
+    let run = RunId::generate();
+    let mut coupler = spawn_peer(&run, "solid", 6, "coupler", 0.0);
+    // This test process is the participant (not a child of that coupler: no parent check).
+    let part = IpcParticipant::new(&run, "solid", None, settings()).unwrap();
+    let mut server = ParticipantServer::new(part, 6);
+    let mut killer = None;
+    let mut killed_at = None;
+    let result = server.serve(|cmd, _input, _output| {
+        if *cmd == Cmd::Setup {
+            let pid = coupler.id();
+            killer = Some(std::thread::spawn(move || {
+                std::thread::sleep(Duration::from_millis(300));
+                Command::new("kill")
+                    .args(["-KILL", &pid.to_string()])
+                    .status()
+                    .unwrap();
+            }));
+            killed_at = Some(Instant::now());
+        }
+        Ok(())
+    });
+    let delay = killed_at.unwrap().elapsed();
+    killer.unwrap().join().unwrap();
+    coupler.wait().unwrap();
+    assert!(
+        matches!(result, Err(TransportError::CouplerGone(_))),
+        "{result:?}"
+    );
+    assert!(delay < Duration::from_secs(10), "{delay:?}");
+    eprintln!("participant saw the coupler gone {delay:?} after Setup (kill at 0.3 s): {result:?}");
 }

@@ -329,3 +329,44 @@ impl CouplingParams {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_read_from_text_with_defaults_and_reject_unknown_keys() {
+        let p: CouplingParams = serde_json::from_str(
+            r#"{"acceleration": {"method": "iqn_ils", "omega_init": 0.2, "max_columns": 40,
+                "windows_reused": 5, "filter": 0.001}, "max_iterations": 30, "on_cap": "strict"}"#,
+        )
+        .unwrap();
+        assert_eq!(p.max_iterations, 30);
+        assert_eq!(p.on_cap, CapPolicy::Strict);
+        assert_eq!(p.rel_tol, CouplingParams::default().rel_tol);
+        assert!(matches!(
+            p.acceleration,
+            AccelerationParams::IqnIls {
+                max_columns: 40,
+                ..
+            }
+        ));
+        p.validate().unwrap();
+        let bad = serde_json::from_str::<CouplingParams>(
+            r#"{"acceleration": {"method": "aitken", "omega": 0.2}}"#,
+        );
+        assert!(bad.is_err());
+        let bad = serde_json::from_str::<CouplingParams>(r#"{"max_iteration": 3}"#);
+        assert!(bad.is_err());
+        let p = CouplingParams {
+            rel_tol: 0.0,
+            ..CouplingParams::default()
+        };
+        assert!(p.validate().is_err());
+        assert!(
+            AccelerationParams::Aitken { omega_init: 1.5 }
+                .build(&InterfaceLayout::single(3))
+                .is_err()
+        );
+    }
+}
