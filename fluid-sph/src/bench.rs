@@ -29,6 +29,12 @@ pub struct BenchResult {
     pub us_per_particle_step: f64,
     /// Wall time per step [ms].
     pub ms_per_step: f64,
+    /// Process CPU time (user + system, all threads) per fluid particle per step [µs], from
+    /// /proc/self/stat (Linux; `None` elsewhere). On a loaded machine this is closer to the
+    /// unloaded cost than the wall time; CPU time / threads ≈ wall time on an idle machine.
+    pub cpu_us_per_particle_step: Option<f64>,
+    /// Load average (1 min) when the measurement ended (Linux), to label loaded numbers.
+    pub load_average: Option<f64>,
     /// Steps per simulated second at the acoustic limit, 1/Δt.
     pub steps_per_simulated_second: f64,
     /// Wall seconds per simulated second.
@@ -96,6 +102,7 @@ pub fn bench(
             for _ in 0..opts.warmup {
                 solver.step()?;
             }
+            let cpu0 = process_cpu_seconds();
             let start = Instant::now();
             let mut steps = 0u64;
             let mut dt_sum = 0.0;
@@ -105,6 +112,7 @@ pub fn bench(
                 steps += 1;
             }
             let wall = start.elapsed().as_secs_f64();
+            let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
             let n = solver
                 .state()
                 .kind
@@ -121,6 +129,8 @@ pub fn bench(
                 steps,
                 us_per_particle_step: wall * 1e6 / (steps as f64 * n as f64),
                 ms_per_step: wall * 1e3 / steps as f64,
+                cpu_us_per_particle_step: cpu.map(|c| c * 1e6 / (steps as f64 * n as f64)),
+                load_average: load_average(),
                 steps_per_simulated_second: 1.0 / dt,
                 wall_s_per_simulated_s: wall / dt_sum,
                 memory_bytes_per_particle: solver.memory_bytes() as f64 / n as f64,
@@ -132,4 +142,25 @@ pub fn bench(
         }
     }
     Ok(out)
+}
+
+/// utime + stime of this process [s] (Linux /proc/self/stat, clock ticks of 1/100 s).
+fn process_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let rest = &text[text.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// 1-minute load average (Linux /proc/loadavg).
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }

@@ -37,6 +37,9 @@ pub struct WindowForces {
     pub per_particle: Vec<[f64; 2]>,
     /// Their sum [N/m].
     pub total: [f64; 2],
+    /// Window-averaged force on every body, in the order of `bodies()` [N/m] (drag and lift
+    /// of the whole obstacle are the sum over the tracked bodies).
+    pub bodies: Vec<[f64; 2]>,
     /// Fluid steps taken in the window.
     pub steps: u64,
 }
@@ -222,9 +225,15 @@ impl<K: Kernel> FluidSolver<K> {
             acc.body_impulse[body][0] * inv,
             acc.body_impulse[body][1] * inv,
         ];
+        let bodies = acc
+            .body_impulse
+            .iter()
+            .map(|f| [f[0] * inv, f[1] * inv])
+            .collect();
         Ok(WindowForces {
             per_particle,
             total,
+            bodies,
             steps: self.state.step - steps0,
         })
     }

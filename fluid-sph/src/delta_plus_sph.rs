@@ -46,6 +46,9 @@ pub struct Coefficients {
     pub no_slip: bool,
     /// 1/c0² [s²/m²].
     pub inv_c0sq: f64,
+    /// Factor of the wall term of continuity: 2 with the mirrored dummy velocity, 1 with the
+    /// wall velocity.
+    pub wall_continuity_factor: f64,
     /// Normalise the viscous term by the kernel's second moment (see [`View::continuity`]).
     pub laplacian_normalisation: bool,
     /// Normalise the pressure term by the kernel's first moment (see [`View::continuity`]).
@@ -359,7 +362,7 @@ impl<K: Kernel> View<'_, K> {
                         let r2 = dx * dx + dy * dy;
                         if r2 < support2 && r2 > 0.0 {
                             let rr = r2.sqrt();
-                            let g = self.kernel.grad_factor(rr);
+                            let (wk, g) = self.kernel.w_and_grad_factor(rr);
                             let w = vol[k] * g;
                             m1 += w * r2;
                             m2 += w * r2 * r2 / (r2 + c.eta_h2);
@@ -381,9 +384,7 @@ impl<K: Kernel> View<'_, K> {
                             }
                             d += t;
                             if let Some((rr_w, n, inv_wdx)) = c.shifting {
-                                let ww =
-                                    particle_shifting::weight(self.kernel.w(rr), inv_wdx, rr_w, n)
-                                        * w;
+                                let ww = particle_shifting::weight(wk, inv_wdx, rr_w, n) * w;
                                 sh[0] += ww * dx;
                                 sh[1] += ww * dy;
                             }
@@ -397,18 +398,20 @@ impl<K: Kernel> View<'_, K> {
                         let r2 = dx * dx + dy * dy;
                         if r2 < support2 && r2 > 0.0 {
                             let rr = r2.sqrt();
-                            let g = self.kernel.grad_factor(rr);
+                            let (wk, g) = self.kernel.w_and_grad_factor(rr);
                             let w = self.wall_vol[k] * g;
                             let vk = self.wall_vel[k];
                             m1 += w * r2;
                             m2 += w * r2 * r2 / (r2 + c.eta_h2);
                             wn[0] -= w * dx;
                             wn[1] -= w * dy;
-                            d += rhoi * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy) * w;
+                            // mirrored dummy velocity 2 v_k − v_i (SPHinXsys' wall continuity)
+                            d += c.wall_continuity_factor
+                                * rhoi
+                                * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy)
+                                * w;
                             if let Some((rr_w, n, inv_wdx)) = c.shifting {
-                                let ww =
-                                    particle_shifting::weight(self.kernel.w(rr), inv_wdx, rr_w, n)
-                                        * w;
+                                let ww = particle_shifting::weight(wk, inv_wdx, rr_w, n) * w;
                                 sh[0] += ww * dx;
                                 sh[1] += ww * dy;
                             }

@@ -16,4 +16,9 @@ pub trait Kernel: Copy + Send + Sync {
     fn dw_dr(&self, r: f64) -> f64;
     /// W'(r)/r [1/m⁴]; finite as r → 0.
     fn grad_factor(&self, r: f64) -> f64;
+    /// (W(r), W'(r)/r) in one evaluation.
+    #[inline(always)]
+    fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
+        (self.w(r), self.grad_factor(r))
+    }
 }

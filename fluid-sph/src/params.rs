@@ -103,6 +103,15 @@ pub struct FluidParams {
     pub shifting: Option<ShiftingParams>,
     /// Wall no-slip treatment in the viscous term, default `Mirror`.
     pub wall_viscosity: WallViscosity,
+    /// Use the mirrored dummy velocity 2 v_wall − v_i in the wall term of continuity (as
+    /// SPHinXsys does), which doubles the compression of a particle approaching a wall and
+    /// keeps particles off walls in suction regions where TIC removes the wall pressure force;
+    /// default true.
+    pub mirror_wall_continuity: bool,
+    /// Outlet pressure from the outgoing characteristic of the bulk acoustic mode,
+    /// p = ρ0 c0 (ū_out − Ū(t)), instead of p = 0 (which reflects the quarter-wave mode of the
+    /// channel between the velocity inlet and the outlet); default true.
+    pub non_reflecting_outlet: bool,
     /// Morris' regularisation η in r²/(r² + η h²) [-], default 0.01.
     pub viscosity_eta: f64,
     /// Normalise the viscous term by the particle's second kernel moment (corrects the 3.7 %
@@ -141,6 +150,8 @@ impl Default for FluidParams {
             tensile_instability_control: true,
             shifting: Some(ShiftingParams::default()),
             wall_viscosity: WallViscosity::Mirror,
+            mirror_wall_continuity: true,
+            non_reflecting_outlet: true,
             viscosity_eta: 0.01,
             laplacian_normalisation: true,
             gradient_normalisation: true,

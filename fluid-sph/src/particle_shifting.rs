@@ -16,7 +16,14 @@
 /// Anti-clumping weight 1 + R (W/W(Δx))ⁿ.
 #[inline(always)]
 pub fn weight(w: f64, inv_w_dx: f64, r: f64, n: i32) -> f64 {
-    1.0 + r * (w * inv_w_dx).powi(n)
+    let x = w * inv_w_dx;
+    let p = if n == 4 {
+        let x2 = x * x;
+        x2 * x2
+    } else {
+        x.powi(n)
+    };
+    1.0 + r * p
 }
 
 /// Shift from the sum S_i = Σ_j [..] ∇_iW_ij V_j: δr = −C S, clipped to `max_shift`.

@@ -192,6 +192,11 @@ impl<K: Kernel> FluidSolver<K> {
                 .map(|s| (s.r, s.n, 1.0 / kernel.w(params.dx))),
             no_slip: params.wall_viscosity == WallViscosity::Mirror,
             inv_c0sq: 1.0 / (params.sound_speed * params.sound_speed),
+            wall_continuity_factor: if params.mirror_wall_continuity {
+                2.0
+            } else {
+                1.0
+            },
             laplacian_normalisation: params.laplacian_normalisation,
             gradient_normalisation: params.gradient_normalisation,
         };
@@ -476,7 +481,7 @@ impl<K: Kernel> FluidSolver<K> {
     /// Zeroth-order (Shepard) extrapolation into the buffers from ghost points mirrored across
     /// the interfaces (Tafuni, Domínguez, Vacondio, Crespo, CMAME 342 (2018) 604): inflow
     /// particles take the fluid density, outflow particles the fluid velocity (and p = 0).
-    fn extrapolate_buffers(&mut self) {
+    fn extrapolate_buffers(&mut self, t: f64) {
         let Some(ob) = self.open else { return };
         let st = &mut self.state;
         let kernel = self.kernel;
@@ -525,8 +530,33 @@ impl<K: Kernel> FluidSolver<K> {
                 }
             })
             .collect();
+        // Outlet pressure from the outgoing characteristic of the bulk (plane-wave) mode:
+        // p_out = ρ0 c0 (ū − Ū(t)), ū the mean extrapolated outflow velocity, Ū(t) the mean
+        // inflow (Poinsot & Lele, JCP 101 (1992) 104, for the 1D acoustic mode; the transverse
+        // structure of the wake is not touched). A plane wave p' = ρ0 c0 u' leaving the channel
+        // then meets the pressure it carries and is not reflected.
+        let mut p_out = 0.0;
+        if self.params.non_reflecting_outlet {
+            let (mut sum, mut n) = (0.0, 0usize);
+            for &(i, _, v) in &updates {
+                if st.kind[i] == ParticleKind::Outflow {
+                    sum += v[0];
+                    n += 1;
+                }
+            }
+            if n > 0 {
+                let u_bar = sum / n as f64;
+                let target = ob.inflow.flux(t) / ob.inflow.height;
+                p_out = self.params.rho0 * self.params.sound_speed * (u_bar - target);
+            }
+        }
+        let rho_out = rho0 + p_out / (self.params.sound_speed * self.params.sound_speed);
         for (i, rho, v) in updates {
-            st.rho[i] = rho;
+            st.rho[i] = if st.kind[i] == ParticleKind::Outflow {
+                rho_out
+            } else {
+                rho
+            };
             st.vel[i] = v;
         }
     }
@@ -619,7 +649,7 @@ impl<K: Kernel> FluidSolver<K> {
             self.sort_walls();
         }
         self.sort_moving(t0 + half);
-        self.extrapolate_buffers();
+        self.extrapolate_buffers(t0 + half);
         self.update_pressure_and_volume();
 
         // 2. momentum, body forces, kick
@@ -690,7 +720,8 @@ impl<K: Kernel> FluidSolver<K> {
                         0.0
                     }
                 })
-                .reduce(|| 0.0, f64::max);
+                .reduce(|| 0.0, f64::max)
+                .sqrt();
         }
         self.scratch.acc = acc;
 
@@ -781,8 +812,9 @@ impl<K: Kernel> FluidSolver<K> {
                 .vel
                 .par_iter()
                 .with_min_len(4096)
-                .map(|v| v[0].hypot(v[1]))
-                .reduce(|| 0.0, f64::max);
+                .map(|v| v[0] * v[0] + v[1] * v[1])
+                .reduce(|| 0.0, f64::max)
+                .sqrt();
         }
         self.scratch.shift = shift;
         self.state.t = t1;
@@ -825,7 +857,7 @@ impl<K: Kernel> FluidSolver<K> {
                 if !(x[0].is_finite() && x[1].is_finite() && v[0].is_finite() && v[1].is_finite() && rho.is_finite()) {
                     return Some((i, "non-finite position, velocity or density".to_string()));
                 }
-                let speed = v[0].hypot(v[1]);
+                let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
                 let courant = (c0 + speed) * dt / h;
                 if courant > p.max_courant {
                     return Some((

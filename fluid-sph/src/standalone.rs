@@ -449,7 +449,9 @@ fn measure(
     }
 }
 
-fn write_snapshot(
+/// Writes snapshot `k` of the fluid (`fluid_k.vtp`: velocity, pressure, density, vorticity)
+/// and of the wall particles (`walls_k.vtp`) into `dir`, and appends both to their series.
+pub fn write_snapshot(
     s: &FluidSolver,
     dir: &std::path::Path,
     k: usize,

@@ -53,6 +53,19 @@ impl Kernel for WendlandC2 {
         r * self.grad_factor(r)
     }
     #[inline(always)]
+    fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
+        let q = r * self.inv_h;
+        if q >= 2.0 {
+            return (0.0, 0.0);
+        }
+        let s = 1.0 - 0.5 * q;
+        let s3 = s * s * s;
+        (
+            self.alpha * s3 * s * (1.0 + 2.0 * q),
+            self.grad_prefactor * s3,
+        )
+    }
+    #[inline(always)]
     fn grad_factor(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
         if q >= 2.0 {
