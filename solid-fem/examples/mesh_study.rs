@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 row += &format!(
                     " {:.4} | {:+.2} % |",
                     a[d] * 1e3,
-                    100.0 * (a[d] - reference[d]) / reference[d].abs()
+                    100.0 * (a[d] - reference[d]) / reference[d]
                 );
             }
             iterations.extend(sol.report.newton_iterations);

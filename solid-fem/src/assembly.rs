@@ -12,8 +12,11 @@
 //! them symmetric. Each element keeps, for each of its 18 × 18 local entries, the position of
 //! that entry in the CSC value array, so re-assembly is a scatter-add with no search.
 
+use std::ops::Range;
+
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use nalgebra::{Matrix2, Vector2};
+use rayon::prelude::*;
 
 use crate::material::HyperelasticMaterial;
 use crate::mesh::PlateMesh;
@@ -183,6 +186,104 @@ pub struct Assembler {
     dofs: DofMap,
     pattern: SymbolicSparseColMat<usize>,
     scatter: Vec<[u32; ELEMENT_DOFS * ELEMENT_DOFS]>,
+    phases: Vec<Vec<Block>>,
+}
+
+/// Element columns per assembly block.
+const BLOCK_COLUMNS: usize = 2;
+/// Meshes with at least this many elements are assembled on the rayon pool (smaller ones
+/// sequentially: the fork/join costs more than it saves). The result is bit-identical either
+/// way, because the blocks and their order are fixed.
+const PARALLEL_MIN_ELEMENTS: usize = 400;
+
+/// A run of consecutive elements whose force entries fill `full` and whose tangent entries
+/// fill `values` (the CSC value range of the columns of its free dofs).
+#[derive(Debug, Clone, PartialEq)]
+struct Block {
+    elements: Range<usize>,
+    full: Range<usize>,
+    values: Range<usize>,
+}
+
+/// Splits `data` into the windows `ranges` (sorted, disjoint).
+fn split_ranges(
+    mut data: &mut [f64],
+    ranges: impl Iterator<Item = Range<usize>>,
+) -> Vec<&mut [f64]> {
+    let mut consumed = 0;
+    let mut parts = Vec::new();
+    for r in ranges {
+        let (_, rest) = std::mem::take(&mut data).split_at_mut(r.start - consumed);
+        let (part, rest) = rest.split_at_mut(r.end - r.start);
+        parts.push(part);
+        data = rest;
+        consumed = r.end;
+    }
+    parts
+}
+
+/// Two phases of blocks such that the blocks of one phase write disjoint windows: blocks of
+/// `BLOCK_COLUMNS · ny` consecutive elements (element columns of the structured mesh), even
+/// ones first, then odd ones. Neighbouring blocks share one node column, never blocks two
+/// apart. Falls back to one sequential block if the windows of a phase overlap (a mesh
+/// numbered otherwise).
+fn assembly_phases(
+    elements: &[[usize; q2::NODES]],
+    dofs: &DofMap,
+    col_ptr: &[usize],
+    per_block: usize,
+) -> Vec<Vec<Block>> {
+    let block_of = |range: Range<usize>| {
+        let mut full = (usize::MAX, 0);
+        let mut free = (usize::MAX, 0);
+        for nodes in &elements[range.clone()] {
+            for &node in nodes {
+                for d in [2 * node, 2 * node + 1] {
+                    full = (full.0.min(d), full.1.max(d + 1));
+                    if let Some(i) = dofs.free_index(d) {
+                        free = (free.0.min(i), free.1.max(i + 1));
+                    }
+                }
+            }
+        }
+        let values = if free.0 < free.1 {
+            col_ptr[free.0]..col_ptr[free.1]
+        } else {
+            0..0
+        };
+        Block {
+            elements: range,
+            full: full.0..full.1,
+            values,
+        }
+    };
+    let n = elements.len();
+    let blocks: Vec<Block> = (0..n.div_ceil(per_block.max(1)))
+        .map(|k| block_of(k * per_block..((k + 1) * per_block).min(n)))
+        .collect();
+    let phases: Vec<Vec<Block>> = (0..2)
+        .map(|p| blocks.iter().skip(p).step_by(2).cloned().collect())
+        .collect();
+    let disjoint = |ranges: Vec<&Range<usize>>| {
+        ranges
+            .windows(2)
+            .all(|w| w[0].end <= w[1].start || w[1].is_empty())
+    };
+    let ok = phases.iter().all(|phase| {
+        disjoint(phase.iter().map(|b| &b.full).collect())
+            && disjoint(
+                phase
+                    .iter()
+                    .map(|b| &b.values)
+                    .filter(|r| !r.is_empty())
+                    .collect(),
+            )
+    });
+    if ok {
+        phases
+    } else {
+        vec![vec![block_of(0..n)], Vec::new()]
+    }
 }
 
 impl Assembler {
@@ -242,6 +343,7 @@ impl Assembler {
                 })
             })
             .collect();
+        let phases = assembly_phases(&mesh.elements, &dofs, &col_ptr, BLOCK_COLUMNS * mesh.ny);
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         Self {
             elements: mesh.elements.clone(),
@@ -249,6 +351,7 @@ impl Assembler {
             dofs,
             pattern,
             scatter,
+            phases,
         }
     }
 
@@ -270,6 +373,12 @@ impl Assembler {
     /// A matrix of zeros on the pattern.
     pub fn zero_matrix(&self) -> SparseColMat<usize, f64> {
         SparseColMat::new(self.pattern.clone(), vec![0.0; self.nnz()])
+    }
+
+    /// Number of blocks per assembly phase (2 phases for the structured mesh; a fallback
+    /// to one sequential block shows as `[1, 0]`).
+    pub fn phase_sizes(&self) -> [usize; 2] {
+        [self.phases[0].len(), self.phases[1].len()]
     }
 
     /// Precomputed quadrature of element `e`.
@@ -297,27 +406,62 @@ impl Assembler {
         if let Some(t) = tangent.as_deref_mut() {
             t.fill(0.0);
         }
+        let parallel = self.elements.len() >= PARALLEL_MIN_ELEMENTS;
+        let mut energy = 0.0;
+        for phase in &self.phases {
+            let f_parts = split_ranges(f_full, phase.iter().map(|b| b.full.clone()));
+            let t_parts: Vec<Option<&mut [f64]>> = match tangent.as_deref_mut() {
+                Some(t) => split_ranges(t, phase.iter().map(|b| b.values.clone()))
+                    .into_iter()
+                    .map(Some)
+                    .collect(),
+                None => phase.iter().map(|_| None).collect(),
+            };
+            let work: Vec<_> = phase.iter().zip(f_parts).zip(t_parts).collect();
+            let run = |((block, f), t): ((&Block, &mut [f64]), Option<&mut [f64]>)| {
+                self.assemble_block(material, block, u_full, f, t)
+            };
+            // Collected in block order, so the sum does not depend on the thread count.
+            let energies: Vec<f64> = if parallel {
+                work.into_par_iter().map(run).collect()
+            } else {
+                work.into_iter().map(run).collect()
+            };
+            energy += energies.iter().sum::<f64>();
+        }
+        energy
+    }
+
+    /// Element loop of one block; `f` and `t` are the block's windows of the force vector
+    /// and of the tangent values.
+    fn assemble_block<M: HyperelasticMaterial>(
+        &self,
+        material: &M,
+        block: &Block,
+        u_full: &[f64],
+        f: &mut [f64],
+        mut t: Option<&mut [f64]>,
+    ) -> f64 {
         let mut f_e = [0.0; ELEMENT_DOFS];
         let mut k_e = [0.0; ELEMENT_DOFS * ELEMENT_DOFS];
         let mut energy = 0.0;
-        for e in 0..self.elements.len() {
+        for e in block.elements.clone() {
             let u_e = self.element_displacements(e, u_full);
-            let want_k = tangent.is_some();
             energy += element_force_tangent(
                 material,
                 &self.quadrature[e],
                 &u_e,
                 &mut f_e,
-                want_k.then_some(&mut k_e),
+                t.is_some().then_some(&mut k_e),
             );
             let nodes = &self.elements[e];
             for (p, fp) in f_e.iter().enumerate() {
-                f_full[2 * nodes[p / 2] + p % 2] += fp;
+                f[2 * nodes[p / 2] + p % 2 - block.full.start] += fp;
             }
-            if let Some(t) = tangent.as_deref_mut() {
+            if let Some(t) = t.as_deref_mut() {
                 for (&pos, &kv) in self.scatter[e].iter().zip(k_e.iter()) {
                     if pos != NONE {
-                        t[pos as usize] += kv;
+                        t[pos as usize - block.values.start] += kv;
                     }
                 }
             }

@@ -129,9 +129,20 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         time: TimeParams,
         newton: NewtonParams,
     ) -> Result<Self, FemError> {
+        let workspace = static_workspace(&model)?;
+        Self::with_workspace(model, time, newton, workspace)
+    }
+
+    /// [`Self::new`] with a given Newton workspace (built on the model's pattern, e.g. with
+    /// another Cholesky kernel).
+    pub fn with_workspace(
+        model: PlateModel<M>,
+        time: TimeParams,
+        newton: NewtonParams,
+        workspace: NewtonWorkspace,
+    ) -> Result<Self, FemError> {
         time.validate()?;
         newton.validate()?;
-        let workspace = static_workspace(&model)?;
         let n_full = model.n_full();
         let n_free = model.n_free();
         let zeros = vec![0.0; n_full];

@@ -11,8 +11,9 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_lu};
@@ -32,6 +33,20 @@ pub enum LinearSolverError {
     /// `solve` was called before a successful `factorize`.
     #[error("no factorisation available")]
     NotFactorized,
+}
+
+/// Kernel of the numeric Cholesky factorisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CholeskyVariant {
+    /// faer's choice from the flop count per factor entry (it picks simplicial for the
+    /// plate at every mesh size tried, which is 2.4× slower at 320 × 16).
+    Auto,
+    /// Up-looking simplicial (column by column).
+    Simplicial,
+    /// Supernodal (dense blocks); the default: equal at 60 × 2 and 2–2.4× faster from
+    /// 160 × 8 on (`docs/validation.md`, cost table).
+    #[default]
+    Supernodal,
 }
 
 /// Which factorisation the last successful `factorize` produced.
@@ -94,14 +109,29 @@ impl std::fmt::Debug for TangentSolver {
 const PAR: Par = Par::Seq;
 
 impl TangentSolver {
-    /// Symbolic Cholesky analysis of the (full, symmetric) pattern; only the lower triangle is
-    /// read.
+    /// Symbolic Cholesky analysis of the (full, symmetric) pattern with the default
+    /// [`CholeskyVariant`]; only the lower triangle is read.
     pub fn new(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Self, LinearSolverError> {
+        Self::with_variant(pattern, CholeskyVariant::default())
+    }
+
+    /// [`Self::new`] with a chosen factorisation kernel.
+    pub fn with_variant(
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+        variant: CholeskyVariant,
+    ) -> Result<Self, LinearSolverError> {
         let symbolic = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
             SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: match variant {
+                    CholeskyVariant::Auto => SupernodalThreshold::AUTO,
+                    CholeskyVariant::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
+                    CholeskyVariant::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
+                },
+                ..Default::default()
+            },
         )
         .map_err(|e| LinearSolverError::Symbolic(format!("{e:?}")))?;
         let factor_stack =
@@ -122,6 +152,11 @@ impl TangentSolver {
     /// Size of the systems.
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// `true` if the supernodal kernel was chosen.
+    pub fn is_supernodal(&self) -> bool {
+        matches!(self.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_))
     }
 
     /// Non-zeros of the Cholesky factor.
@@ -262,8 +297,22 @@ mod tests {
 
     #[test]
     fn spd_matrix_uses_cholesky_and_refactorises_on_the_same_pattern() {
+        for variant in [
+            CholeskyVariant::Auto,
+            CholeskyVariant::Simplicial,
+            CholeskyVariant::Supernodal,
+        ] {
+            spd_case(variant);
+        }
+    }
+
+    fn spd_case(variant: CholeskyVariant) {
         let a = tridiagonal(50, 4.0, -1.0);
-        let mut solver = TangentSolver::new(a.symbolic()).unwrap();
+        let mut solver = TangentSolver::with_variant(a.symbolic(), variant).unwrap();
+        assert_eq!(
+            solver.is_supernodal(),
+            variant == CholeskyVariant::Supernodal
+        );
         for scale in [1.0, 3.0] {
             let mut a2 = a.clone();
             a2.val_mut().iter_mut().for_each(|v| *v *= scale);

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use faer::sparse::SparseColMat;
 
-use crate::linear_solver::{Factorization, LinearSolverError, TangentSolver};
+use crate::linear_solver::{CholeskyVariant, Factorization, LinearSolverError, TangentSolver};
 use crate::params::NewtonParams;
 
 /// A nonlinear system on a fixed sparsity pattern.
@@ -90,9 +90,17 @@ pub struct NewtonWorkspace {
 }
 
 impl NewtonWorkspace {
-    /// Analyses the pattern of `jacobian` once.
+    /// Analyses the pattern of `jacobian` once (default Cholesky kernel).
     pub fn new(jacobian: SparseColMat<usize, f64>) -> Result<Self, LinearSolverError> {
-        let solver = TangentSolver::new(jacobian.symbolic())?;
+        Self::with_variant(jacobian, CholeskyVariant::default())
+    }
+
+    /// [`Self::new`] with a chosen Cholesky kernel.
+    pub fn with_variant(
+        jacobian: SparseColMat<usize, f64>,
+        variant: CholeskyVariant,
+    ) -> Result<Self, LinearSolverError> {
+        let solver = TangentSolver::with_variant(jacobian.symbolic(), variant)?;
         let n = jacobian.ncols();
         Ok(Self {
             jacobian,

@@ -295,3 +295,24 @@ fn singular_tangent_is_a_clear_error() {
     ));
     assert!(err.to_string().contains("singular tangent"), "{err}");
 }
+
+/// A residual tolerance below the double-precision floor (‖R‖/‖f‖ stalls near 1e-10) must not
+/// make Newton fail: the increment test stops it once the update is at round-off.
+#[test]
+fn a_tolerance_below_the_round_off_floor_still_converges() {
+    let mut params = FemParams::csm1().with_mesh(40, 4);
+    params.newton.rtol = 1e-15;
+    let model = PlateModel::new(&params).unwrap();
+    let mut ws = static_workspace(&model).unwrap();
+    let sol = solve_static(&model, None, &params.statics, &params.newton, &mut ws).unwrap();
+    assert!(
+        sol.report.newton_iterations.iter().all(|&n| n <= 8),
+        "{:?}",
+        sol.report
+    );
+    let mut loose = params;
+    loose.newton.rtol = 1e-8;
+    let reference = solve_static(&model, None, &loose.statics, &loose.newton, &mut ws).unwrap();
+    let (a, b) = (model.point_a(&sol.u), model.point_a(&reference.u));
+    assert!((a[1] - b[1]).abs() < 1e-9 * b[1].abs());
+}

@@ -239,3 +239,42 @@ fn patch_test_with_a_homogeneous_deformation() {
         "top edge {got} vs {expected}"
     );
 }
+
+/// The blocked assembly is the structured two-phase one, and the parallel and sequential paths
+/// give the same bits (the threshold only decides who runs the fixed blocks).
+#[test]
+fn blocked_assembly_is_two_phase_and_deterministic() {
+    // 400 elements: at the parallel threshold.
+    let (_, assembler, material) = setup(100, 4);
+    assert_eq!(assembler.phase_sizes(), [25, 25]);
+    let u = random_state(&assembler, 1e-3, 3);
+    let mut f1 = vec![0.0; assembler.dofs().n_full()];
+    let mut k1 = vec![0.0; assembler.nnz()];
+    let e1 = assembler.internal_force(&material, &u, &mut f1, Some(&mut k1));
+    // The same blocks, one at a time on a single-thread pool.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (mut f2, mut k2) = (vec![0.0; f1.len()], vec![0.0; k1.len()]);
+    let e2 = pool.install(|| assembler.internal_force(&material, &u, &mut f2, Some(&mut k2)));
+    assert_eq!(f1, f2);
+    assert_eq!(k1, k2);
+    assert_eq!(e1, e2);
+    // And it equals a plain element-by-element sum to round-off.
+    let mut f_ref = vec![0.0; f1.len()];
+    let mut f_e = [0.0; ELEMENT_DOFS];
+    let mesh = PlateMesh::new(&PlateGeometry::turek_hron(), &MeshParams::new(100, 4)).unwrap();
+    for (e, nodes) in mesh.elements.iter().enumerate() {
+        let ue: [[f64; 2]; q2::NODES] =
+            std::array::from_fn(|a| [u[2 * nodes[a]], u[2 * nodes[a] + 1]]);
+        element_force_tangent(&material, assembler.quadrature(e), &ue, &mut f_e, None);
+        for (p, fp) in f_e.iter().enumerate() {
+            f_ref[2 * nodes[p / 2] + p % 2] += fp;
+        }
+    }
+    let scale = f_ref.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in f1.iter().zip(&f_ref) {
+        assert!((a - b).abs() <= 1e-12 * scale);
+    }
+}
