@@ -79,16 +79,20 @@ pub struct ParticipantProcess {
 }
 
 impl ParticipantProcess {
-    /// Starts `exe participant <name> <args…>` with stdout/stderr inherited, so that progress
-    /// and log lines reach the user and `log.txt`.
+    /// Starts `exe participant <name> <args…>` with the extra environment `envs` and
+    /// stdout/stderr inherited, so that progress and log lines reach the user.
     pub fn spawn(
         participant: Participant,
         args: &[String],
+        envs: &[(&str, String)],
         threads: Option<usize>,
     ) -> Result<Self, LaunchError> {
         let exe = participant_exe()?;
         let mut cmd = Command::new(&exe);
         cmd.arg("participant").arg(participant.name()).args(args);
+        for (k, v) in envs {
+            cmd.env(k, v);
+        }
         if let Some(n) = threads {
             cmd.env("RAYON_NUM_THREADS", n.to_string());
         }

@@ -1,7 +1,15 @@
 //! The partitioned FSI coupler and the `fsi` command.
 //!
 //! * [`launch`]: participant processes (spawn, supervise, terminate).
+//! * [`protocol`], [`transport`]: the coupling messages and their transport (iceoryx2 between
+//!   processes, channels in-process for tests).
+//! * [`acceleration`]: coupling schemes (explicit, constant relaxation, Aitken, IQN-ILS) and the
+//!   window loop.
+//! * [`participants`]: the FEM plate and the SPH fluid as protocol servers.
+//! * [`fsi_run`]: the coupler's driver of a coupled run.
 pub mod acceleration;
+pub mod fsi_run;
 pub mod launch;
+pub mod participants;
 pub mod protocol;
 pub mod transport;

@@ -83,6 +83,10 @@ struct ParticipantArgs {
     /// The run directory, already created by the launcher.
     #[arg(long)]
     out: PathBuf,
+    /// Serve the coupling protocol (started by the coupler of a coupled run, which passes the
+    /// run id in the environment) instead of running standalone.
+    #[arg(long)]
+    serve: bool,
 }
 
 fn main() -> ExitCode {
@@ -156,11 +160,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
     let participants: Vec<Participant> = match (scene.fluid, scene.solid) {
         (false, true) => vec![Participant::SolidFem],
         (true, false) => vec![Participant::FluidSph],
-        (true, true) => bail!(
-            "{}: coupled fluid–structure runs need the coupler's iteration loop, which is not \
-             built yet; only solid-only (CSM) and fluid-only (CFD) cases run for now",
-            case_path.display()
-        ),
+        (true, true) => Vec::new(),
         (false, false) => bail!(
             "{}: the scene has neither a fluid nor an elastic solid: nothing to run",
             case_path.display()
@@ -173,16 +173,39 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         .write_case(&case.to_toml_string())
         .with_context(|| format!("cannot write the case into {}", out.display()))?;
     let resolved = run_dir.path().join("case.toml");
-    eprintln!(
-        "fsi: running {} ({}) in {}",
-        case.name,
+    let started = if participants.is_empty() {
+        "fluid-sph + solid-fem + coupler".to_string()
+    } else {
         participants
             .iter()
             .map(|p| p.name())
             .collect::<Vec<_>>()
-            .join(" + "),
+            .join(" + ")
+    };
+    eprintln!(
+        "fsi: running {} ({started}) in {}",
+        case.name,
         out.display()
     );
+
+    if participants.is_empty() {
+        let opts = fsi_coupler::fsi_run::FsiOptions {
+            threads: args.threads,
+            progress: true,
+        };
+        fsi_coupler::fsi_run::run_coupled(&case, &run_dir, &opts).with_context(|| {
+            format!(
+                "coupled run of {} failed; the run directory {} keeps what was written",
+                case.name,
+                out.display()
+            )
+        })?;
+        match fsi_reference::report(&out) {
+            Ok(outcome) => print_outcome(&outcome),
+            Err(e) => eprintln!("fsi: report failed: {e}"),
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
 
     let participant_args = vec![
         "--case".to_string(),
@@ -195,6 +218,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         processes.push(ParticipantProcess::spawn(
             *p,
             &participant_args,
+            &[],
             args.threads,
         )?);
     }
@@ -229,18 +253,42 @@ fn print_outcome(outcome: &fsi_reference::ReportOutcome) {
 }
 
 fn participant(which: ParticipantCommand) -> Result<ExitCode> {
+    use fsi_coupler::participants;
+    use fsi_coupler::transport::ipc::{IpcParticipant, IpcSettings};
+    let (name, a) = match &which {
+        ParticipantCommand::SolidFem(a) => (participants::SOLID, a),
+        ParticipantCommand::FluidSph(a) => (participants::FLUID, a),
+    };
+    let case = load_case(&a.case, &[])?;
+    if a.serve {
+        // Create the node first (the coupler waits for it), then build the solver.
+        let transport = IpcParticipant::from_env(name, IpcSettings::default())
+            .with_context(|| format!("{name}: cannot connect to the coupler"))?;
+        let threads = std::env::var("RAYON_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0);
+        let end = match which {
+            ParticipantCommand::SolidFem(_) => {
+                participants::solid::serve(&case, &a.out, transport)?
+            }
+            ParticipantCommand::FluidSph(_) => {
+                participants::fluid::serve(&case, &a.out, threads, transport)?
+            }
+        };
+        if end == fsi_coupler::transport::ServeEnd::TerminationRequested {
+            bail!("{name}: stopped by a termination signal");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let run_dir = fsi_reference::RunDir::open(&a.out)
+        .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
     match which {
-        ParticipantCommand::SolidFem(a) => {
-            let case = load_case(&a.case, &[])?;
-            let run_dir = fsi_reference::RunDir::open(&a.out)
-                .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
+        ParticipantCommand::SolidFem(_) => {
             solid_fem::standalone::run(&case, &run_dir, &Default::default())
                 .with_context(|| format!("solid-fem failed on {}", a.case.display()))?;
         }
-        ParticipantCommand::FluidSph(a) => {
-            let case = load_case(&a.case, &[])?;
-            let run_dir = fsi_reference::RunDir::open(&a.out)
-                .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
+        ParticipantCommand::FluidSph(_) => {
             fluid_sph::standalone::run(&case, &run_dir, &Default::default())
                 .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?;
         }

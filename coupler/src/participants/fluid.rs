@@ -1,0 +1,188 @@
+//! The SPH fluid as a coupling participant (server side of the protocol): the elastic plate
+//! is a driven body whose boundary particles follow the solid's interface kinematics.
+
+use std::path::{Path, PathBuf};
+
+use fluid_sph::coupling::{BodyKinematics, FluidCheckpoint};
+use fluid_sph::from_case::{geometry_from_case, params_from_case};
+use fluid_sph::vtk::PvdSeries;
+use fluid_sph::{FluidSolver, Scene};
+use fsi_cases::Case;
+
+use super::{push_pairs, to_pairs};
+use crate::protocol::Command;
+use crate::transport::{HandlerError, ParticipantServer, ParticipantTransport, ServeEnd};
+
+/// Errors before serving starts.
+#[derive(Debug, thiserror::Error)]
+pub enum FluidServeError {
+    /// The case could not be turned into a fluid scene.
+    #[error("fluid-sph: {0}")]
+    Setup(String),
+    /// The transport failed.
+    #[error(transparent)]
+    Transport(#[from] crate::transport::TransportError),
+}
+
+/// The fluid's coupling state between commands.
+struct FluidServer {
+    solver: FluidSolver,
+    /// Index of the driven (elastic) body.
+    body: usize,
+    /// Material coordinates X_p of the driven body's particles.
+    reference: Vec<[f64; 2]>,
+    /// Bodies whose forces make up drag and lift.
+    tracked: Vec<usize>,
+    /// Kinematics at the start of the current window (the end of the last accepted one).
+    start: BodyKinematics,
+    /// Kinematics at the end of the current window (last `Advance`).
+    end: BodyKinematics,
+    window_start: Option<(u64, FluidCheckpoint)>,
+    /// Drag and lift of the last `Advance` (window averages) [N/m].
+    force: [f64; 2],
+    vtk_dir: PathBuf,
+    fluid_pvd: PvdSeries,
+    walls_pvd: PvdSeries,
+    snapshots: usize,
+}
+
+impl FluidServer {
+    fn handle(
+        &mut self,
+        cmd: &Command,
+        input: &[f64],
+        output: &mut Vec<f64>,
+    ) -> Result<(), HandlerError> {
+        let fail = |e: fluid_sph::SphError| HandlerError::solver(e.to_string());
+        match *cmd {
+            Command::Setup => push_pairs(&self.reference, output),
+            Command::Advance { window, t, dt, .. } => {
+                match &self.window_start {
+                    Some((w, _)) if *w == window => {}
+                    _ => {
+                        let now = self.solver.time();
+                        if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
+                            return Err(HandlerError::solver(format!(
+                                "window {window} starts at t = {t} s but the fluid is at {now} s"
+                            )));
+                        }
+                        self.window_start = Some((window, self.solver.checkpoint()));
+                    }
+                }
+                let n = self.reference.len();
+                if input.len() != 4 * n {
+                    return Err(HandlerError::solver(format!(
+                        "interface data has {} values, expected 4 × {n} (u, v per point)",
+                        input.len()
+                    )));
+                }
+                let u = to_pairs(&input[..2 * n])?;
+                let v = to_pairs(&input[2 * n..])?;
+                // x_p = X_p + u_p at the window end; velocity linear in time over the window,
+                // so the acceleration is constant: a = (v₁ − v₀)/Δt.
+                for p in 0..n {
+                    let x = self.reference[p];
+                    self.end.pos[p] = [x[0] + u[p][0], x[1] + u[p][1]];
+                    self.end.vel[p] = v[p];
+                    let v0 = self.start.vel[p];
+                    let a = [(v[p][0] - v0[0]) / dt, (v[p][1] - v0[1]) / dt];
+                    self.end.acc[p] = a;
+                    self.start.acc[p] = a;
+                }
+                self.solver
+                    .set_body_kinematics(self.body, t, self.start.clone(), t + dt, self.end.clone())
+                    .map_err(fail)?;
+                let forces = self.solver.advance_window(self.body, dt).map_err(fail)?;
+                self.force = self.tracked.iter().fold([0.0; 2], |a, &b| {
+                    [a[0] + forces.bodies[b][0], a[1] + forces.bodies[b][1]]
+                });
+                push_pairs(&forces.per_particle, output);
+            }
+            Command::Restore { window } => match &self.window_start {
+                Some((w, cp)) if *w == window => self.solver.restore(cp),
+                _ => {
+                    return Err(HandlerError::solver(format!(
+                        "restore of window {window}, which was never advanced"
+                    )));
+                }
+            },
+            Command::Accept { .. } => {
+                self.window_start = None;
+                std::mem::swap(&mut self.start, &mut self.end);
+                self.end = self.start.clone();
+                output.extend_from_slice(&[
+                    self.force[0],
+                    self.force[1],
+                    self.solver.steps() as f64,
+                ]);
+            }
+            Command::Write { .. } => {
+                fluid_sph::standalone::write_snapshot(
+                    &self.solver,
+                    &self.vtk_dir,
+                    self.snapshots,
+                    &mut self.fluid_pvd,
+                    &mut self.walls_pvd,
+                )
+                .map_err(fail)?;
+                self.snapshots += 1;
+            }
+            Command::Finish => {
+                output.extend_from_slice(&[
+                    self.solver.fluid_count() as f64,
+                    self.solver.steps() as f64,
+                ]);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Serves the fluid of `case` over `transport` until the coupler sends `Finish`.
+/// `threads`: rayon threads of the fluid (0: all cores).
+pub fn serve<T: ParticipantTransport>(
+    case: &Case,
+    run_dir: &Path,
+    threads: usize,
+    transport: T,
+) -> Result<ServeEnd, FluidServeError> {
+    let setup = |e: fluid_sph::SphError| FluidServeError::Setup(e.to_string());
+    let geom = geometry_from_case(case).map_err(setup)?;
+    let mut params = params_from_case(case).map_err(setup)?;
+    params.threads = threads;
+    let scene = Scene::channel(&geom, &params).map_err(setup)?;
+    let solver = FluidSolver::new(scene, params).map_err(setup)?;
+    let body = (0..solver.bodies().len())
+        .find(|&b| solver.is_driven(b))
+        .ok_or_else(|| FluidServeError::Setup("the scene has no elastic (driven) body".into()))?;
+    let points = solver.interface_points(body).map_err(setup)?;
+    let reference: Vec<[f64; 2]> = points.iter().map(|p| p.x).collect();
+    let tracked = (0..solver.bodies().len())
+        .filter(|&b| solver.bodies()[b].track_force)
+        .collect();
+    let n = reference.len();
+    let start = BodyKinematics {
+        pos: reference.clone(),
+        vel: vec![[0.0; 2]; n],
+        acc: vec![[0.0; 2]; n],
+    };
+    let vtk_dir = run_dir.join("vtk");
+    std::fs::create_dir_all(&vtk_dir)
+        .map_err(|e| FluidServeError::Setup(format!("{}: {e}", vtk_dir.display())))?;
+    let mut server = FluidServer {
+        solver,
+        body,
+        reference,
+        tracked,
+        end: start.clone(),
+        start,
+        window_start: None,
+        force: [0.0; 2],
+        fluid_pvd: PvdSeries::new(vtk_dir.join("fluid.pvd")),
+        walls_pvd: PvdSeries::new(vtk_dir.join("walls.pvd")),
+        vtk_dir,
+        snapshots: 0,
+    };
+    let mut ps = ParticipantServer::new(transport, case.hash());
+    Ok(ps.serve(|cmd, input, output| server.handle(cmd, input, output))?)
+}
