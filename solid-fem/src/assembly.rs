@@ -89,9 +89,9 @@ impl DofMap {
 pub struct QuadratureData {
     /// Shape function values `N_a`.
     pub n: [f64; q2::NODES],
-    /// Reference gradients `G_a = ∇_X N_a` [1/m].
+    /// Reference gradients `G_a = ∇_X N_a` \[1/m\].
     pub grad: [[f64; 2]; q2::NODES],
-    /// `dV = w_q det J_e` [m²].
+    /// `dV = w_q det J_e` \[m²\].
     pub dv: f64,
 }
 
@@ -394,7 +394,7 @@ impl Assembler {
     /// Internal force `f_int(u)` on all dofs (clamped ones receive the reaction) and, if
     /// `tangent` is given, the values of `K_T(u)` on the free pattern (overwritten). `u_full`
     /// and `f_full` have `2 · n_nodes` entries. Returns the strain energy `Σ_e Σ_q dV ψ`
-    /// [J/m].
+    /// \[J/m\].
     pub fn internal_force<M: HyperelasticMaterial>(
         &self,
         material: &M,
@@ -505,7 +505,7 @@ impl Assembler {
         f
     }
 
-    /// Reference area `Σ_e Σ_q dV` [m²].
+    /// Reference area `Σ_e Σ_q dV` \[m²\].
     pub fn area(&self) -> f64 {
         self.quadrature.iter().flatten().map(|q| q.dv).sum()
     }

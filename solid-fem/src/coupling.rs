@@ -15,11 +15,11 @@ use crate::params::FemParams;
 /// Point kinematics at the end of a window, one entry per interface point.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct InterfaceKinematics {
-    /// Displacement `u_p = Σ_a H_pa u_a` [m] (current position `x_p = X_p + u_p`).
+    /// Displacement `u_p = Σ_a H_pa u_a` \[m\] (current position `x_p = X_p + u_p`).
     pub displacement: Vec<[f64; 2]>,
-    /// Velocity `v_p = Σ_a H_pa v_a` [m/s].
+    /// Velocity `v_p = Σ_a H_pa v_a` \[m/s\].
     pub velocity: Vec<[f64; 2]>,
-    /// Acceleration `a_p = Σ_a H_pa a_a` [m/s²].
+    /// Acceleration `a_p = Σ_a H_pa a_a` \[m/s²\].
     pub acceleration: Vec<[f64; 2]>,
 }
 
@@ -41,17 +41,17 @@ pub trait SolidParticipant {
     /// Full state for implicit coupling (restoring it makes the next `advance` bit-identical).
     type Checkpoint: Clone;
 
-    /// Registers the interface points in material coordinates [m]; fails if a point is
+    /// Registers the interface points in material coordinates \[m\]; fails if a point is
     /// outside the body. May be called again to replace the points.
     fn setup(&mut self, points: &[[f64; 2]]) -> Result<(), Self::Error>;
 
     /// Number of interface points registered.
     fn n_points(&self) -> usize;
 
-    /// Current time [s].
+    /// Current time \[s\].
     fn time(&self) -> f64;
 
-    /// Advances by `window` [s] with the point forces `forces` [N/m] (one per point, held
+    /// Advances by `window` \[s\] with the point forces `forces` \[N/m\] (one per point, held
     /// constant over the window).
     fn advance(&mut self, window: f64, forces: &[[f64; 2]]) -> Result<(), Self::Error>;
 

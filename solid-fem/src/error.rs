@@ -33,9 +33,9 @@ pub enum FemError {
     PointOutsidePlate {
         /// Index of the point in the list given at setup.
         index: usize,
-        /// Reference x [m].
+        /// Reference x \[m\].
         x: f64,
-        /// Reference y [m].
+        /// Reference y \[m\].
         y: f64,
     },
     /// A point array has the wrong length.
@@ -100,9 +100,9 @@ pub struct StepFailure {
     pub analysis: Analysis,
     /// Step counter (1-based) of the step that failed.
     pub step: usize,
-    /// Load factor (static) or time [s] (dynamic) at the start of the failed attempt.
+    /// Load factor (static) or time \[s\] (dynamic) at the start of the failed attempt.
     pub start: f64,
-    /// Load increment or Δt [s] of the last (smallest) attempt.
+    /// Load increment or Δt \[s\] of the last (smallest) attempt.
     pub step_size: f64,
     /// How many times the step was halved before giving up.
     pub cutbacks: usize,

@@ -59,17 +59,17 @@ impl AlphaCoefficients {
 /// State at one time level: everything needed to continue bit-identically.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicState {
-    /// Time t [s].
+    /// Time t \[s\].
     pub t: f64,
-    /// Displacement on all dofs [m].
+    /// Displacement on all dofs \[m\].
     pub u: Vec<f64>,
-    /// Velocity on all dofs [m/s].
+    /// Velocity on all dofs \[m/s\].
     pub v: Vec<f64>,
-    /// Acceleration on all dofs [m/s²].
+    /// Acceleration on all dofs \[m/s²\].
     pub a: Vec<f64>,
-    /// External load at this level, on all dofs [N/m] (enters the α-blend of the next step).
+    /// External load at this level, on all dofs \[N/m\] (enters the α-blend of the next step).
     pub f_ext: Vec<f64>,
-    /// `f_int(u)` on all dofs [N/m] (derived from `u`; kept so a restore need not recompute).
+    /// `f_int(u)` on all dofs \[N/m\] (derived from `u`; kept so a restore need not recompute).
     pub f_int: Vec<f64>,
     /// Steps taken so far (including cutback sub-steps).
     pub steps: usize,
@@ -239,7 +239,7 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         &self.workspace
     }
 
-    /// Advances by `duration` [s] under the load `f_ext` (all dofs, held at this value over
+    /// Advances by `duration` \[s\] under the load `f_ext` (all dofs, held at this value over
     /// the interval), in equal sub-steps no longer than `TimeParams::dt`. A step whose Newton
     /// solve fails is replaced by two half steps, recursively up to
     /// `NewtonParams::max_cutbacks` levels; beyond that the error gives the time, the step
@@ -248,7 +248,7 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         self.advance_to(self.state.t + duration, f_ext)
     }
 
-    /// [`Self::advance`] to the time `t_end` [s], which the state's time then equals exactly
+    /// [`Self::advance`] to the time `t_end` \[s\], which the state's time then equals exactly
     /// (no round-off accumulates over many steps).
     pub fn advance_to(&mut self, t_end: f64, f_ext: &[f64]) -> Result<AdvanceReport, FemError> {
         let duration = t_end - self.state.t;

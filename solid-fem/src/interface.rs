@@ -72,7 +72,7 @@ impl InterfaceOperator {
         self.rows.len()
     }
 
-    /// Reference coordinates of the points [m].
+    /// Reference coordinates of the points \[m\].
     pub fn points(&self) -> &[[f64; 2]] {
         &self.points
     }

@@ -20,13 +20,13 @@ pub trait HyperelasticMaterial: Send + Sync {
     #[allow(non_snake_case)]
     fn point_state(&self, F: &Matrix2<f64>) -> Self::PointState;
 
-    /// Stored energy per reference volume `ψ` [J/m³].
+    /// Stored energy per reference volume `ψ` \[J/m³\].
     fn strain_energy_density(&self, state: &Self::PointState) -> f64;
 
-    /// First Piola–Kirchhoff stress `P` (in-plane 2×2 block) [Pa].
+    /// First Piola–Kirchhoff stress `P` (in-plane 2×2 block) \[Pa\].
     fn first_piola_kirchhoff(&self, state: &Self::PointState) -> Matrix2<f64>;
 
-    /// Stress contraction `𝒞_P(F, a, b)` (see the module docs) [Pa · (1/m)²].
+    /// Stress contraction `𝒞_P(F, a, b)` (see the module docs) \[Pa · (1/m)²\].
     fn stress_contraction(
         &self,
         state: &Self::PointState,
@@ -34,7 +34,7 @@ pub trait HyperelasticMaterial: Send + Sync {
         b: &Vector2<f64>,
     ) -> Matrix2<f64>;
 
-    /// Out-of-plane second Piola–Kirchhoff stress `S₃₃` for post-processing [Pa].
+    /// Out-of-plane second Piola–Kirchhoff stress `S₃₃` for post-processing \[Pa\].
     fn out_of_plane_second_piola(&self, state: &Self::PointState) -> f64;
 
     /// Adds `dv · 𝒞_P(F, G_a, G_b)` for all node pairs `b ≥ a` to the upper blocks of the
@@ -73,14 +73,14 @@ pub trait HyperelasticMaterial: Send + Sync {
 /// plane-stress λ*).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StVenantKirchhoff {
-    /// First Lamé parameter λ [Pa].
+    /// First Lamé parameter λ \[Pa\].
     pub lambda: f64,
-    /// Shear modulus μ [Pa].
+    /// Shear modulus μ \[Pa\].
     pub mu: f64,
 }
 
 impl StVenantKirchhoff {
-    /// From the shear modulus μ [Pa] and Poisson's ratio ν: `λ = 2μν / (1 − 2ν)`.
+    /// From the shear modulus μ \[Pa\] and Poisson's ratio ν: `λ = 2μν / (1 − 2ν)`.
     pub fn from_shear_poisson(mu: f64, nu: f64) -> Self {
         Self {
             lambda: 2.0 * mu * nu / (1.0 - 2.0 * nu),
@@ -88,12 +88,12 @@ impl StVenantKirchhoff {
         }
     }
 
-    /// From Young's modulus E [Pa] and Poisson's ratio ν: `μ = E / (2 (1 + ν))`.
+    /// From Young's modulus E \[Pa\] and Poisson's ratio ν: `μ = E / (2 (1 + ν))`.
     pub fn from_young_poisson(youngs_modulus: f64, nu: f64) -> Self {
         Self::from_shear_poisson(youngs_modulus / (2.0 * (1.0 + nu)), nu)
     }
 
-    /// Young's modulus `E = μ (3λ + 2μ) / (λ + μ)` [Pa].
+    /// Young's modulus `E = μ (3λ + 2μ) / (λ + μ)` \[Pa\].
     pub fn youngs_modulus(&self) -> f64 {
         self.mu * (3.0 * self.lambda + 2.0 * self.mu) / (self.lambda + self.mu)
     }
@@ -207,7 +207,7 @@ impl HyperelasticMaterial for StVenantKirchhoff {
 }
 
 /// Cauchy stress of the plane-strain state: in-plane `σ = J⁻¹ P Fᵀ` and `σ₃₃ = J⁻¹ S₃₃`
-/// (because `F₃₃ = 1`). Returns `(σ, σ₃₃)` [Pa].
+/// (because `F₃₃ = 1`). Returns `(σ, σ₃₃)` \[Pa\].
 #[allow(non_snake_case)]
 pub fn cauchy_stress<M: HyperelasticMaterial>(
     material: &M,
@@ -223,7 +223,7 @@ pub fn cauchy_stress<M: HyperelasticMaterial>(
 }
 
 /// Von Mises equivalent stress of a plane-strain Cauchy state
-/// `√(½[(σ₁₁−σ₂₂)² + (σ₂₂−σ₃₃)² + (σ₃₃−σ₁₁)²] + 3σ₁₂²)` [Pa].
+/// `√(½[(σ₁₁−σ₂₂)² + (σ₂₂−σ₃₃)² + (σ₃₃−σ₁₁)²] + 3σ₁₂²)` \[Pa\].
 pub fn von_mises(sigma: &Matrix2<f64>, sigma33: f64) -> f64 {
     let (s11, s22, s12) = (sigma[(0, 0)], sigma[(1, 1)], sigma[(0, 1)]);
     (0.5 * ((s11 - s22).powi(2) + (s22 - sigma33).powi(2) + (sigma33 - s11).powi(2))

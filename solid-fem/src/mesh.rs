@@ -27,7 +27,7 @@ pub struct PlateMesh {
     pub nx: usize,
     /// Elements across the plate.
     pub ny: usize,
-    /// Reference node coordinates `X` [m].
+    /// Reference node coordinates `X` \[m\].
     pub nodes: Vec<[f64; 2]>,
     /// Element connectivity, local nodes in the tensor order of [`crate::q2`].
     pub elements: Vec<[usize; q2::NODES]>,

@@ -37,7 +37,7 @@ impl PlateModel<StVenantKirchhoff> {
 }
 
 impl<M: HyperelasticMaterial> PlateModel<M> {
-    /// A plate of any hyperelastic material; `density` [kg/m³], `gravity` [m/s²].
+    /// A plate of any hyperelastic material; `density` \[kg/m³\], `gravity` \[m/s²\].
     pub fn with_material(
         geometry: &PlateGeometry,
         mesh: &MeshParams,
@@ -80,12 +80,12 @@ impl<M: HyperelasticMaterial> PlateModel<M> {
         &self.material
     }
 
-    /// Reference density ρ₀ [kg/m³].
+    /// Reference density ρ₀ \[kg/m³\].
     pub fn density(&self) -> f64 {
         self.density
     }
 
-    /// Body acceleration g [m/s²].
+    /// Body acceleration g \[m/s²\].
     pub fn gravity(&self) -> [f64; 2] {
         self.gravity
     }
@@ -111,7 +111,7 @@ impl<M: HyperelasticMaterial> PlateModel<M> {
     }
 
     /// Internal force on all dofs and optionally the tangent values (free pattern); returns
-    /// the strain energy [J/m].
+    /// the strain energy \[J/m\].
     pub fn internal_force(
         &self,
         u_full: &[f64],
@@ -122,13 +122,13 @@ impl<M: HyperelasticMaterial> PlateModel<M> {
             .internal_force(&self.material, u_full, f_full, tangent)
     }
 
-    /// Displacement of point A `(u_x, u_y)` [m] from a full displacement vector.
+    /// Displacement of point A `(u_x, u_y)` \[m\] from a full displacement vector.
     pub fn point_a(&self, u_full: &[f64]) -> [f64; 2] {
         let a = self.mesh.point_a;
         [u_full[2 * a], u_full[2 * a + 1]]
     }
 
-    /// Nodal Cauchy stress `(σ₁₁, σ₂₂, σ₁₂, σ₃₃)` [Pa] averaged over the elements that share
+    /// Nodal Cauchy stress `(σ₁₁, σ₂₂, σ₁₂, σ₃₃)` \[Pa\] averaged over the elements that share
     /// each node; `F` is evaluated at the node inside each element.
     #[allow(non_snake_case)]
     pub fn nodal_cauchy_stress(&self, u_full: &[f64]) -> Vec<[f64; 4]> {
@@ -156,7 +156,7 @@ impl<M: HyperelasticMaterial> PlateModel<M> {
             .collect()
     }
 
-    /// Von Mises stress per node from [`Self::nodal_cauchy_stress`] output [Pa].
+    /// Von Mises stress per node from [`Self::nodal_cauchy_stress`] output \[Pa\].
     pub fn von_mises(stress: &[[f64; 4]]) -> Vec<f64> {
         stress
             .iter()

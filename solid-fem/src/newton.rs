@@ -24,7 +24,7 @@ pub trait NewtonSystem {
     /// `∂R/∂x` on the fixed pattern. Returns the force scale of the relative test.
     fn evaluate(&mut self, x: &[f64], residual: &mut [f64], jacobian: Option<&mut [f64]>) -> f64;
 
-    /// Characteristic length for the increment test at `x = 0` [m].
+    /// Characteristic length for the increment test at `x = 0` \[m\].
     fn length_scale(&self) -> f64;
 }
 

@@ -19,16 +19,16 @@ use crate::material::StVenantKirchhoff;
 /// `x_left(y) = cx + √(r² − (y − cy)²)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlateGeometry {
-    /// Cylinder centre `(cx, cy)` [m] (default `(0.2, 0.2)`).
+    /// Cylinder centre `(cx, cy)` \[m\] (default `(0.2, 0.2)`).
     pub cylinder_center: [f64; 2],
-    /// Cylinder radius `r` [m] (default `0.05`).
+    /// Cylinder radius `r` \[m\] (default `0.05`).
     pub cylinder_radius: f64,
-    /// Free length `l` on the centreline, from the cylinder surface to the tip [m]
+    /// Free length `l` on the centreline, from the cylinder surface to the tip \[m\]
     /// (default `0.35`); the tip lies at `x_tip = cx + √(r² − offset²) + l`.
     pub length: f64,
-    /// Plate thickness `h` [m] (default `0.02`).
+    /// Plate thickness `h` \[m\] (default `0.02`).
     pub thickness: f64,
-    /// Centreline offset `yc − cy` [m] (default `0`).
+    /// Centreline offset `yc − cy` \[m\] (default `0`).
     pub offset: f64,
 }
 
@@ -44,28 +44,28 @@ impl PlateGeometry {
         }
     }
 
-    /// `x_tip = cx + √(r² − offset²) + l` [m].
+    /// `x_tip = cx + √(r² − offset²) + l` \[m\].
     pub fn tip_x(&self) -> f64 {
         self.clamp_x(self.centre_y()) + self.length
     }
 
-    /// Centreline `yc = cy + offset` [m].
+    /// Centreline `yc = cy + offset` \[m\].
     pub fn centre_y(&self) -> f64 {
         self.cylinder_center[1] + self.offset
     }
 
-    /// Reference position of point A, the middle of the tip: `(x_tip, yc)` [m].
+    /// Reference position of point A, the middle of the tip: `(x_tip, yc)` \[m\].
     pub fn point_a(&self) -> [f64; 2] {
         [self.tip_x(), self.centre_y()]
     }
 
-    /// The clamped edge `x_left(y) = cx + √(r² − (y − cy)²)` [m].
+    /// The clamped edge `x_left(y) = cx + √(r² − (y − cy)²)` \[m\].
     pub fn clamp_x(&self, y: f64) -> f64 {
         let dy = y - self.cylinder_center[1];
         self.cylinder_center[0] + (self.cylinder_radius * self.cylinder_radius - dy * dy).sqrt()
     }
 
-    /// Exact plate area `∫ (x_tip − x_left(y)) dy` [m²]
+    /// Exact plate area `∫ (x_tip − x_left(y)) dy` \[m²\]
     /// `= (x_tip − cx) h − [G(s)]_{offset − h/2}^{offset + h/2}` with
     /// `G(s) = ½ (s √(r² − s²) + r² asin(s / r))` (7.00671e-3 m² for the benchmark).
     pub fn exact_area(&self) -> f64 {
@@ -141,9 +141,9 @@ impl Default for MeshParams {
 /// Density, body force and constitutive law of the plate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolidParams {
-    /// Reference density `ρ₀` [kg/m³] (default `1000`).
+    /// Reference density `ρ₀` \[kg/m³\] (default `1000`).
     pub density: f64,
-    /// Body acceleration `g` [m/s²] (default `(0, −2)`, the CSM load).
+    /// Body acceleration `g` \[m/s²\] (default `(0, −2)`, the CSM load).
     pub gravity: [f64; 2],
     /// St.Venant–Kirchhoff law (default: CSM1, `μ = 0.5 MPa`, `ν = 0.4`).
     pub material: StVenantKirchhoff,
@@ -287,7 +287,7 @@ impl StaticParams {
 /// Dynamic analysis: generalized-α time stepping (see [`crate::generalized_alpha`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeParams {
-    /// Time step Δt [s] (default `0.005`, Featflow's finest CSM3 step, ≈180 steps per period).
+    /// Time step Δt \[s\] (default `0.005`, Featflow's finest CSM3 step, ≈180 steps per period).
     /// A coupling window longer than Δt is split into equal sub-steps no longer than Δt.
     pub dt: f64,
     /// Spectral radius at infinite frequency ρ∞ ∈ [0, 1] (default `1`, Newmark average

@@ -76,7 +76,7 @@ pub struct StaticReport {
 /// Converged static solution.
 #[derive(Debug, Clone)]
 pub struct StaticSolution {
-    /// Displacement on all dofs [m].
+    /// Displacement on all dofs \[m\].
     pub u: Vec<f64>,
     /// Iteration counts and fallbacks.
     pub report: StaticReport,

@@ -31,7 +31,7 @@ fn setup(nx: usize, ny: usize) -> (PlateMesh, Assembler, StVenantKirchhoff) {
     )
 }
 
-/// Random displacement on the free dofs, amplitude `amp` [m] (clamped dofs zero).
+/// Random displacement on the free dofs, amplitude `amp` \[m\] (clamped dofs zero).
 fn random_state(assembler: &Assembler, amp: f64, seed: u64) -> Vec<f64> {
     let mut rng = Rng::new(seed);
     let dofs = assembler.dofs();
