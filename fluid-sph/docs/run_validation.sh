@@ -17,5 +17,5 @@ run() { # case dx end_time
   echo "$(date -u +%FT%TZ) $name rc=$?" >> "$OUT/progress.txt"
 }
 ( run cfd1 0.01 10; run cfd3 0.01 10; run cfd2 0.005 10 ) &
-( run cfd2 0.01 10; run cfd1 0.005 10; run cfd3 0.005 8 ) &
+( run cfd2 0.01 10; run cfd1 0.005 10; run cfd3 0.005 6 ) &
 wait

@@ -7,7 +7,9 @@
 //!   the plate is rigid here) plus `NAME_ux, NAME_uy` for every `[[run.probes]]` point
 //!   (Shepard-interpolated fluid velocity). Drag and lift are the fluid forces on all tracked
 //!   bodies (cylinder + plate), the exact reciprocal of the fluid–wall pair forces, **averaged
-//!   over each probe interval** (the mean over the fluid steps in it).
+//!   over each probe interval** (the time-weighted mean over the fluid steps since the last
+//!   row). A row is written at the first step that reaches each probe time, with that step's
+//!   time.
 //! * `vtk/fluid_NNNNNN.vtp` + `vtk/fluid.pvd` (velocity, pressure, density, vorticity, kind) and
 //!   `vtk/walls.vtp` + `vtk/walls.pvd` (boundary particles with their body and the force on
 //!   them) every `run.output_interval`.
@@ -265,11 +267,9 @@ fn run_inner(
         if t >= end_time - tol {
             break;
         }
-        let dt = solver
-            .time_step_limits()
-            .dt()
-            .min(next_probe - t)
-            .min(end_time - t);
+        // probes are taken at the first step that reaches their time (steps are not shortened
+        // to land on probe times, which would add steps); only the end time is hit exactly
+        let dt = solver.time_step_limits().dt().min(end_time - t);
         solver
             .step_dt(dt)
             .map_err(|e| (e.into(), progress_of(&solver)))?;
