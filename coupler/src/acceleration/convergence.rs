@@ -16,6 +16,8 @@ pub struct FieldResidual {
     pub output_norm: f64,
     /// Whether the field passed the test.
     pub converged: bool,
+    /// Whether it is a primary field (the ones [`Measurement::max_relative`] reports).
+    pub primary: bool,
 }
 
 impl FieldResidual {
@@ -41,10 +43,13 @@ pub struct Measurement {
 }
 
 impl Measurement {
-    /// The largest relative residual over the fields.
+    /// The largest relative residual over the primary fields (the data the accelerations
+    /// work on; secondary fields such as the velocity follow it and would only blur the
+    /// logged residual).
     pub fn max_relative(&self) -> f64 {
         self.fields
             .iter()
+            .filter(|f| f.primary)
             .map(FieldResidual::relative)
             .fold(0.0, f64::max)
     }
@@ -81,6 +86,7 @@ pub fn measure(
                 residual,
                 output_norm,
                 converged: residual <= rel_tol * output_norm || residual <= floor,
+                primary: f.primary,
             }
         })
         .collect();
@@ -135,6 +141,8 @@ mod tests {
         .unwrap();
         let m = measure(&strict, &x, &xt, 1e-4, 0.0);
         assert!(!m.converged && m.fields[0].converged && !m.fields[1].converged);
-        assert!((m.max_relative() - 0.5).abs() < 1e-12);
+        // The reported residual is that of the primary field; v's 0.5 does not enter it.
+        assert!((m.max_relative() - 5e-5).abs() < 1e-12);
+        assert!((m.fields[1].relative() - 0.5).abs() < 1e-12);
     }
 }
