@@ -357,19 +357,18 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         let report = self.workspace.solve(&mut system, &mut s.x, &self.newton)?;
         // Commit: u, a from the Newmark relation, v, t, loads, f_int(u_{n+1}).
         let state = &mut self.state;
-        let a_n = state.a.clone();
-        let mut u_new = vec![0.0; model.n_full()];
-        dofs.scatter(&s.x, &mut u_new);
+        dofs.scatter(&s.x, &mut s.u_full);
         for i in 0..model.n_full() {
             if dofs.free_index(i).is_none() {
                 continue;
             }
-            let a_new = (u_new[i] - state.u[i] - dt * state.v[i]) / (beta * dt * dt)
-                - (0.5 / beta - 1.0) * a_n[i];
-            state.v[i] += dt * ((1.0 - gamma) * a_n[i] + gamma * a_new);
+            let a_n = state.a[i];
+            let a_new = (s.u_full[i] - state.u[i] - dt * state.v[i]) / (beta * dt * dt)
+                - (0.5 / beta - 1.0) * a_n;
+            state.v[i] += dt * ((1.0 - gamma) * a_n + gamma * a_new);
             state.a[i] = a_new;
         }
-        state.u = u_new;
+        state.u.copy_from_slice(&s.u_full);
         state.t += dt;
         state.f_ext.copy_from_slice(f_ext);
         model.internal_force(&state.u, &mut state.f_int, None);
