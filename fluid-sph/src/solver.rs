@@ -480,7 +480,10 @@ impl<K: Kernel> FluidSolver<K> {
 
     /// Zeroth-order (Shepard) extrapolation into the buffers from ghost points mirrored across
     /// the interfaces (Tafuni, Domínguez, Vacondio, Crespo, CMAME 342 (2018) 604): inflow
-    /// particles take the fluid density, outflow particles the fluid velocity (and p = 0).
+    /// particles take the fluid density, outflow particles the fluid's streamwise velocity
+    /// (v_y = 0: a CFD3 run failed when outflow particles drifted onto the top wall, turned
+    /// back into fluid there and were found outside the channel) and the characteristic
+    /// outlet pressure.
     fn extrapolate_buffers(&mut self, t: f64) {
         let Some(ob) = self.open else { return };
         let st = &mut self.state;
@@ -526,7 +529,9 @@ impl<K: Kernel> FluidSolver<K> {
                 if inflow {
                     Some((i, srho / sw, vel_in[i]))
                 } else {
-                    Some((i, rho0, [sv[0] / sw, sv[1] / sw]))
+                    // unidirectional outflow: the wall-normal (y) velocity is not extrapolated,
+                    // so buffer particles keep their rows and never drift into the walls
+                    Some((i, rho0, [sv[0] / sw, 0.0]))
                 }
             })
             .collect();
