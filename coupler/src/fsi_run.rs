@@ -392,6 +392,9 @@ fn couple(
     let mut coupling_log = run_dir
         .coupling_writer()
         .map_err(|e| Box::new((e.into(), None)))?;
+    let iterations_path = run_dir.file("coupling_iterations.csv");
+    let mut iteration_log =
+        IterationLog::create(&iterations_path).map_err(|e| Box::new((e.into(), None)))?;
     let end_time = case.run.end_time;
     let n_windows = ((end_time / window) - 1e-9).ceil().max(1.0) as u64;
     let output_every = case.run.output_interval;
@@ -429,6 +432,9 @@ fn couple(
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
         coupling_log
             .write(&record.coupling_record())
+            .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
+        iteration_log
+            .write(&record)
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
         let t1 = t + dt;
         fluid_steps = pair.fluid_accept.get(2).copied().unwrap_or(0.0) as u64;
@@ -507,6 +513,60 @@ fn couple(
     });
     summary.extra.insert("timing".into(), timing);
     Ok(summary)
+}
+
+/// `coupling_iterations.csv`: one row per sub-iteration (`window, t, iteration, residual,
+/// omega`), the residual being the relative displacement residual ‖x̃ − x‖₂/‖x̃‖₂ before
+/// relaxation, so that the convergence inside each window can be studied.
+struct IterationLog {
+    out: std::io::BufWriter<std::fs::File>,
+    path: std::path::PathBuf,
+}
+
+impl IterationLog {
+    fn create(path: &std::path::Path) -> Result<Self, fsi_reference::RunDirError> {
+        let file = std::fs::File::create(path).map_err(|e| io_error(path, e))?;
+        let mut log = Self {
+            out: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+        };
+        log.put("window,t,iteration,residual,omega\n")?;
+        Ok(log)
+    }
+
+    fn put(&mut self, text: &str) -> Result<(), fsi_reference::RunDirError> {
+        use std::io::Write;
+        self.out
+            .write_all(text.as_bytes())
+            .map_err(|e| io_error(&self.path, e))
+    }
+
+    fn write(
+        &mut self,
+        r: &crate::acceleration::WindowRecord,
+    ) -> Result<(), fsi_reference::RunDirError> {
+        use std::io::Write;
+        for it in &r.history {
+            let omega = it.omega.map_or(String::new(), |w| format!("{w:e}"));
+            let line = format!(
+                "{},{:e},{},{:e},{omega}\n",
+                r.window.index,
+                r.window.t + r.window.dt,
+                it.iteration,
+                it.max_relative
+            );
+            self.put(&line)?;
+        }
+        self.out.flush().map_err(|e| io_error(&self.path, e))
+    }
+}
+
+fn io_error(path: &std::path::Path, e: std::io::Error) -> fsi_reference::RunDirError {
+    fsi_reference::RunDirError::Io {
+        action: "writing",
+        path: path.to_path_buf(),
+        source: e,
+    }
 }
 
 fn coupling_summary(case: &Case, scheme: &CouplingLoop) -> CouplingSummary {
