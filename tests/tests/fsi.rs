@@ -10,8 +10,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fsi_tests::{
-    fsi_exe, processes_mentioning, read_csv, read_summary, repo_root, run_fsi, run_fsi_env,
-    scratch_dir, text,
+    fsi_exe, processes_mentioning, read_csv, read_summary, repo_root, run_fsi_env, scratch_dir,
+    text,
 };
 
 const LIMIT: Duration = Duration::from_secs(300);
