@@ -229,8 +229,9 @@ pub struct Fem {
     /// `ny`, default 2, ≥ 1: elements across the plate.
     #[serde(default = "default_fem_ny")]
     pub ny: usize,
-    /// `newton_rtol`, default 1e-8, > 0: Newton stops when ‖residual‖ ≤ newton_rtol ·
-    /// ‖first residual‖ (or the update is at round-off).
+    /// `newton_rtol`, default 1e-8, > 0: Newton stops when ‖R‖ ≤ newton_rtol ·
+    /// max(‖f_ext‖, ‖f_int‖, ‖M a‖) — a force scale that is not zero at u = 0 — or when the
+    /// update is at round-off (below 1e-10 · max(‖u‖∞, element size)).
     #[serde(default = "default_newton_rtol")]
     pub newton_rtol: f64,
     /// `newton_max_iter`, default 25, ≥ 1: Newton iteration cap per load or time step.
