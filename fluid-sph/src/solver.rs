@@ -862,6 +862,27 @@ impl<K: Kernel> FluidSolver<K> {
                 if !(x[0].is_finite() && x[1].is_finite() && v[0].is_finite() && v[1].is_finite() && rho.is_finite()) {
                     return Some((i, "non-finite position, velocity or density".to_string()));
                 }
+                let fluid = st.kind[i] == ParticleKind::Fluid;
+                if fluid {
+                    // a particle has left through a wall when it is past the first dummy layer
+                    // (Δx/2 behind the surface): closer to the surface it is still held by the
+                    // wall's pressure, and the surface is defined only to within Δx there
+                    let tol = 0.5 * p.dx;
+                    if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
+                        return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{}, {}])", x[1], conf.y.0, conf.y.1)));
+                    }
+                    if let Some((a, b)) = conf.x
+                        && (x[0] < a - tol || x[0] > b + tol)
+                    {
+                        return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a}, {b}])", x[0])));
+                    }
+                    for o in &conf.obstacles {
+                        let d = o.signed_distance(x);
+                        if d < -tol {
+                            return Some((i, format!("fluid particle entered a solid body (signed distance {d:.3e} m, beyond the first dummy layer)")));
+                        }
+                    }
+                }
                 let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
                 let courant = (c0 + speed) * dt / h;
                 if courant > p.max_courant {
@@ -873,7 +894,7 @@ impl<K: Kernel> FluidSolver<K> {
                         ),
                     ));
                 }
-                if st.kind[i] != ParticleKind::Fluid {
+                if !fluid {
                     return None;
                 }
                 let dev = rho / p.rho0 - 1.0;
@@ -887,20 +908,6 @@ impl<K: Kernel> FluidSolver<K> {
                             p.max_density_deviation
                         ),
                     ));
-                }
-                if x[1] < conf.y.0 || x[1] > conf.y.1 {
-                    return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{}, {}])", x[1], conf.y.0, conf.y.1)));
-                }
-                if let Some((a, b)) = conf.x
-                    && (x[0] < a || x[0] > b)
-                {
-                    return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a}, {b}])", x[0])));
-                }
-                for o in &conf.obstacles {
-                    let d = o.signed_distance(x);
-                    if d < 0.0 {
-                        return Some((i, format!("fluid particle entered a solid body (signed distance {d:.3e} m)")));
-                    }
                 }
                 None
             });

@@ -125,3 +125,43 @@ fn plate_too_thin_for_the_kernel_is_refused() {
     let e = Scene::channel(&geom, &params).unwrap_err();
     assert!(e.to_string().contains("reaches across the plate"), "{e}");
 }
+
+/// A fluid particle driven through the bottom wall (past the first dummy layer) within one
+/// step is reported as having left the channel, with its position.
+#[test]
+fn escape_through_a_wall_is_detected() {
+    let params = FluidParams {
+        dx: 0.01,
+        u_ref: 1.0,
+        sound_speed: 10.0,
+        ..FluidParams::default()
+    };
+    let geom = ChannelGeometry {
+        length: 0.1,
+        height: 0.1,
+        cylinder: None,
+        plate: None,
+        ends: ChannelEnds::Closed,
+    };
+    let mut s = FluidSolver::new(Scene::channel(&geom, &params).unwrap(), params).unwrap();
+    let dt = 1e-5;
+    let target = s
+        .state()
+        .pos
+        .iter()
+        .position(|p| p[1] < 0.01 && p[0] > 0.04 && p[0] < 0.06)
+        .unwrap();
+    // 1.2 Δx downwards in one step: from y = Δx/2 to 0.7 Δx below the surface
+    s.velocities_mut()[target] = [0.0, -0.012 / dt];
+    let e = s.step_dt(dt).unwrap_err();
+    match &e {
+        SphError::BlowUp { quantity, y, .. } => {
+            assert!(
+                quantity.contains("left the channel through a wall"),
+                "{quantity}"
+            );
+            assert!(*y < -0.005, "{y}");
+        }
+        other => panic!("unexpected {other}"),
+    }
+}
