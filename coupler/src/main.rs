@@ -35,6 +35,11 @@ enum Command {
         /// The run directory.
         run_dir: PathBuf,
     },
+    /// Benchmarks that print one JSON line per measurement.
+    Bench {
+        #[command(subcommand)]
+        which: BenchCommand,
+    },
     /// Participant entry points, started by `fsi run` as separate processes.
     #[command(hide = true)]
     Participant {
@@ -65,6 +70,23 @@ struct RunArgs {
 enum SolidChoice {
     Fem,
     Sph,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// One full fluid time step at the acoustic limit (all passes and the neighbour search),
+    /// per fluid particle, for about 10k, 40k and 160k particles on 1 and 2 threads.
+    Fluid {
+        /// Particle spacings [m] (default 0.01, 0.005, 0.0025).
+        #[arg(long, value_delimiter = ',')]
+        dx: Vec<f64>,
+        /// Thread counts (default 1,2).
+        #[arg(long, value_delimiter = ',')]
+        threads: Vec<usize>,
+        /// Wall-time budget per measurement [s].
+        #[arg(long, default_value_t = 3.0)]
+        seconds: f64,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -102,6 +124,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args),
         Command::Check { case, set } => check(&case, &set),
         Command::Report { run_dir } => report(&run_dir),
+        Command::Bench { which } => bench(which),
         Command::Participant { which } => participant(which),
     };
     match result {
@@ -253,6 +276,33 @@ fn run(args: RunArgs) -> Result<ExitCode> {
     match fsi_reference::report(&out) {
         Ok(outcome) => print_outcome(&outcome),
         Err(e) => eprintln!("fsi: report failed: {e}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench(which: BenchCommand) -> Result<ExitCode> {
+    match which {
+        BenchCommand::Fluid {
+            dx,
+            threads,
+            seconds,
+        } => {
+            let mut opts = fluid_sph::bench::BenchOptions {
+                seconds,
+                ..Default::default()
+            };
+            if !dx.is_empty() {
+                opts.dx = dx;
+            }
+            if !threads.is_empty() {
+                opts.threads = threads;
+            }
+            fluid_sph::bench::bench(&opts, |r| match serde_json::to_string(r) {
+                Ok(line) => println!("{line}"),
+                Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
+            })
+            .context("fluid benchmark failed")?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
