@@ -18,7 +18,7 @@ use fsi_reference::{ProbeRow, RunDir, RunStatus, Summary};
 
 use crate::acceleration::{
     AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingParams, Field,
-    InterfaceLayout, Partitioned, Predictor, Scheme, Window,
+    InterfaceLayout, Predictor, RemotePair, Scheme, Window,
 };
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
 use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT, SOLID};
@@ -118,87 +118,6 @@ pub fn coupling_params(case: &Case) -> Result<(CouplingParams, f64), FsiRunError
         },
     };
     Ok((params, c.window))
-}
-
-/// The two participants over the iceoryx2 link, keeping what their `Accept` replies carry
-/// (point A displacement, drag and lift) for the probes.
-struct FsiPair {
-    link: CouplerLink<IpcCoupler>,
-    /// `[u_x(A), u_y(A), Newton iterations]` of the last accepted window.
-    solid_accept: Vec<f64>,
-    /// `[drag, lift, fluid steps]` of the last accepted window.
-    fluid_accept: Vec<f64>,
-}
-
-impl FsiPair {
-    fn both(&mut self, command: Command) -> Result<(Vec<f64>, Vec<f64>), TransportError> {
-        let (mut f, mut s) = (Vec::new(), Vec::new());
-        self.link.start(FLUID, &command, &[])?;
-        self.link.start(SOLID, &command, &[])?;
-        let fluid = self.link.finish(FLUID, &mut f);
-        let solid = self.link.finish(SOLID, &mut s);
-        fluid?;
-        solid?;
-        Ok((f, s))
-    }
-}
-
-impl Partitioned for FsiPair {
-    fn fluid_name(&self) -> &str {
-        FLUID
-    }
-
-    fn solid_name(&self) -> &str {
-        SOLID
-    }
-
-    fn advance_fluid(
-        &mut self,
-        window: &Window,
-        iteration: u64,
-        x: &[f64],
-        loads: &mut Vec<f64>,
-    ) -> Result<(), TransportError> {
-        let cmd = Command::Advance {
-            window: window.index,
-            t: window.t,
-            dt: window.dt,
-            iteration,
-        };
-        self.link.call(FLUID, &cmd, x, loads).map(|_| ())
-    }
-
-    fn advance_solid(
-        &mut self,
-        window: &Window,
-        iteration: u64,
-        loads: &[f64],
-        x_tilde: &mut Vec<f64>,
-    ) -> Result<(), TransportError> {
-        let cmd = Command::Advance {
-            window: window.index,
-            t: window.t,
-            dt: window.dt,
-            iteration,
-        };
-        self.link.call(SOLID, &cmd, loads, x_tilde).map(|_| ())
-    }
-
-    fn restore(&mut self, window: &Window) -> Result<(), TransportError> {
-        self.both(Command::Restore {
-            window: window.index,
-        })
-        .map(|_| ())
-    }
-
-    fn accept(&mut self, window: &Window) -> Result<(), TransportError> {
-        let (f, s) = self.both(Command::Accept {
-            window: window.index,
-        })?;
-        self.fluid_accept = f;
-        self.solid_accept = s;
-        Ok(())
-    }
 }
 
 /// Upper estimate of the interface points (the plate's boundary particles) for sizing the
@@ -380,11 +299,9 @@ fn couple(
     .map_err(|e| Box::new((e.into(), None)))?;
     let mut scheme = CouplingLoop::new(params, layout, vec![0.0; 4 * n])
         .map_err(|e| Box::new((e.into(), None)))?;
-    let mut pair = FsiPair {
-        link,
-        solid_accept: Vec::new(),
-        fluid_accept: Vec::new(),
-    };
+    // The fluid's Accept reply carries [drag, lift, steps], the solid's [u_x(A), u_y(A), Newton
+    // iterations] (participants module docs).
+    let mut pair = RemotePair::new(link, FLUID, SOLID);
 
     let mut probes = run_dir
         .probe_writer(&[])
@@ -437,10 +354,9 @@ fn couple(
             .write(&record)
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
         let t1 = t + dt;
-        fluid_steps = pair.fluid_accept.get(2).copied().unwrap_or(0.0) as u64;
+        let (f, a) = pair.accepted();
+        fluid_steps = f.get(2).copied().unwrap_or(0.0) as u64;
         if t1 + tol >= next_probe {
-            let a = &pair.solid_accept;
-            let f = &pair.fluid_accept;
             probes
                 .write(
                     &ProbeRow {
@@ -469,7 +385,7 @@ fn couple(
                 record.iterations,
                 record.residual,
                 st.iterations_mean(),
-                pair.solid_accept.get(1).copied().unwrap_or(0.0) * 1e3,
+                pair.accepted().1.get(1).copied().unwrap_or(0.0) * 1e3,
                 elapsed,
                 eta
             );

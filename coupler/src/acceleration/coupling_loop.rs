@@ -62,12 +62,14 @@ pub trait Partitioned {
 }
 
 /// [`Partitioned`] over a [`CouplerLink`]: two participants in other processes (or threads).
-/// Restore and Accept go to both participants at once.
+/// Restore and Accept go to both participants at once; what their `Accept` replies carry
+/// (e.g. forces and a monitored displacement) is kept in [`RemotePair::accepted`].
 pub struct RemotePair<T: CouplerTransport> {
     /// The link to both participants (also for Setup, Write and Finish).
     pub link: CouplerLink<T>,
     fluid: String,
     solid: String,
+    accepted: (Vec<f64>, Vec<f64>),
 }
 
 impl<T: CouplerTransport> RemotePair<T> {
@@ -77,18 +79,26 @@ impl<T: CouplerTransport> RemotePair<T> {
             link,
             fluid: fluid.to_owned(),
             solid: solid.to_owned(),
+            accepted: (Vec::new(), Vec::new()),
         }
     }
 
-    fn both(&mut self, command: Command) -> Result<(), TransportError> {
-        let mut scratch = Vec::new();
+    /// Sends `command` (without payload) to both participants at once and returns their
+    /// replies' payloads `(fluid, solid)`.
+    pub fn both(&mut self, command: Command) -> Result<(Vec<f64>, Vec<f64>), TransportError> {
+        let (mut f, mut s) = (Vec::new(), Vec::new());
         self.link.start(&self.fluid, &command, &[])?;
         self.link.start(&self.solid, &command, &[])?;
-        let fluid = self.link.finish(&self.fluid, &mut scratch);
-        let solid = self.link.finish(&self.solid, &mut scratch);
+        let fluid = self.link.finish(&self.fluid, &mut f);
+        let solid = self.link.finish(&self.solid, &mut s);
         fluid?;
         solid?;
-        Ok(())
+        Ok((f, s))
+    }
+
+    /// The payloads `(fluid, solid)` of the last `Accept` replies.
+    pub fn accepted(&self) -> (&[f64], &[f64]) {
+        (&self.accepted.0, &self.accepted.1)
     }
 }
 
@@ -139,12 +149,14 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
         self.both(Command::Restore {
             window: window.index,
         })
+        .map(|_| ())
     }
 
     fn accept(&mut self, window: &Window) -> Result<(), TransportError> {
-        self.both(Command::Accept {
+        self.accepted = self.both(Command::Accept {
             window: window.index,
-        })
+        })?;
+        Ok(())
     }
 }
 
