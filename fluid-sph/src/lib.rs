@@ -30,6 +30,7 @@ pub mod solver;
 pub mod standalone;
 pub mod tensile_instability_control;
 pub mod time_step;
+pub mod total_lagrangian;
 pub mod vtk;
 pub mod wendland_c2;
 
