@@ -160,6 +160,7 @@ impl Case {
             let predictor = match c.predictor {
                 crate::Predictor::Constant => "constant",
                 crate::Predictor::Linear => "linear",
+                crate::Predictor::Quadratic => "quadratic",
             };
             line(format!(
                 "  {scheme}, window {} s, rel_tol {}, abs_tol {} m, at most {} iterations ({}), omega {}, predictor {predictor}",

@@ -296,7 +296,8 @@ pub struct Coupling {
     #[serde(default = "default_omega")]
     pub omega: f64,
     /// `predictor`, default `"linear"`: first guess of a window's interface displacement,
-    /// `"constant"` (last converged) or `"linear"` (extrapolated from the last two).
+    /// `"constant"` (last converged), `"linear"` (extrapolated from the last two) or
+    /// `"quadratic"` (extrapolated from the last three).
     #[serde(default)]
     pub predictor: Predictor,
 }
@@ -323,6 +324,8 @@ pub enum Predictor {
     /// d₀ = 2 dⁿ − dⁿ⁻¹ (linear extrapolation).
     #[default]
     Linear,
+    /// d₀ = 3 dⁿ − 3 dⁿ⁻¹ + dⁿ⁻² (quadratic extrapolation).
+    Quadratic,
 }
 
 /// `[run]`: end time and output.

@@ -115,6 +115,7 @@ pub fn coupling_params(case: &Case) -> Result<(CouplingParams, f64), FsiRunError
         predictor: match c.predictor {
             CasePredictor::Constant => Predictor::Constant,
             CasePredictor::Linear => Predictor::Linear,
+            CasePredictor::Quadratic => Predictor::Quadratic,
         },
     };
     Ok((params, c.window))

@@ -267,6 +267,10 @@ pub enum Predictor {
     Constant,
     /// x₀ = 2 x_n − x_{n−1} (preCICE v2 `extrapolation-order 1`); constant in the first window.
     Linear,
+    /// x₀ = 3 x_n − 3 x_{n−1} + x_{n−2}, exact for motion quadratic in time (the error of the
+    /// linear one is Δt² ẍ, of this one Δt³ x⃛); linear in the second window, constant in the
+    /// first.
+    Quadratic,
 }
 
 /// Every knob of the coupling scheme (units in the field docs; defaults in `Default`).

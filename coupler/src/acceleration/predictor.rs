@@ -1,14 +1,18 @@
 //! First iterate of a coupling window from the converged values of earlier windows
-//! (coupling.md §4): constant extrapolation `x₀ = x_n` (preCICE v3) or linear
-//! `x₀ = 2 x_n − x_{n−1}` (preCICE v2 `extrapolation-order 1`).
+//! (coupling.md §4): constant extrapolation `x₀ = x_n` (preCICE v3), linear
+//! `x₀ = 2 x_n − x_{n−1}` (preCICE v2 `extrapolation-order 1`) or quadratic
+//! `x₀ = 3 x_n − 3 x_{n−1} + x_{n−2}` (the Lagrange extrapolation through the last three
+//! window ends; preCICE v2 `extrapolation-order 2` used a different, second-order formula).
+//! A better first guess lets a window pass the convergence test at its first iteration.
 
 use super::Predictor;
 
-/// The converged interface values of the last two windows.
+/// The converged interface values of the last three windows.
 #[derive(Debug, Clone, Default)]
 pub struct History {
     last: Vec<f64>,
     before: Option<Vec<f64>>,
+    before2: Option<Vec<f64>>,
 }
 
 impl History {
@@ -17,6 +21,7 @@ impl History {
         Self {
             last: initial,
             before: None,
+            before2: None,
         }
     }
 
@@ -28,14 +33,21 @@ impl History {
     /// Records the value x_{n+1} a window ended with.
     pub fn push(&mut self, value: &[f64]) {
         let old = std::mem::replace(&mut self.last, value.to_vec());
-        self.before = Some(old);
+        self.before2 = self.before.replace(old);
     }
 
     /// Writes the predictor's x₀ into `out` (resized to the interface length).
     pub fn predict(&self, predictor: Predictor, out: &mut Vec<f64>) {
         out.clear();
-        match (predictor, &self.before) {
-            (Predictor::Linear, Some(before)) => {
+        match (predictor, &self.before, &self.before2) {
+            (Predictor::Quadratic, Some(before), Some(before2)) => out.extend(
+                self.last
+                    .iter()
+                    .zip(before)
+                    .zip(before2)
+                    .map(|((a, b), c)| 3.0 * a - 3.0 * b + c),
+            ),
+            (Predictor::Linear | Predictor::Quadratic, Some(before), _) => {
                 out.extend(self.last.iter().zip(before).map(|(a, b)| 2.0 * a - b));
             }
             _ => out.extend_from_slice(&self.last),
@@ -58,5 +70,21 @@ mod tests {
         assert_eq!(out, [1.0, 2.0]);
         h.predict(Predictor::Constant, &mut out);
         assert_eq!(out, [0.5, 1.5]);
+    }
+
+    #[test]
+    fn quadratic_extrapolation_is_exact_for_quadratic_motion() {
+        // x(t) = 1 + 2 t − 3 t² at t = 0, 1, 2, predicted at t = 3: 1 + 6 − 27 = −20.
+        let x = |t: f64| 1.0 + 2.0 * t - 3.0 * t * t;
+        let mut h = History::new(vec![x(0.0)]);
+        let mut out = Vec::new();
+        h.push(&[x(1.0)]);
+        h.predict(Predictor::Quadratic, &mut out);
+        assert_eq!(out, [2.0 * x(1.0) - x(0.0)], "two values known: linear");
+        h.push(&[x(2.0)]);
+        h.predict(Predictor::Quadratic, &mut out);
+        assert_eq!(out, [x(3.0)]);
+        h.predict(Predictor::Linear, &mut out);
+        assert_eq!(out, [2.0 * x(2.0) - x(1.0)]);
     }
 }
