@@ -83,6 +83,13 @@
 //! end_time = 10.0                    # s
 //! output_interval = 0.1              # s, VTK snapshots
 //! probe_interval = 5e-4              # s, probes.csv (default 1e-3)
+//! checkpoint_interval = 1.0          # s, restart checkpoints of coupled runs (default 1; 0: none)
+//!
+//! [run.steady]                       # optional: stop once settled
+//! quantities = ["drag", "lift"]      # of "drag", "lift", "ux_A", "uy_A"
+//! rel_tol = 1e-3                     # |mean(last span) - mean(span before)| <= rel_tol |mean|
+//! span = 1.0                         # s
+//! after = 2.0                        # s, no test before after + 2 span (default 0)
 //!
 //! [[run.probes]]                     # optional extra probes
 //! name = "wake"
@@ -136,7 +143,7 @@ pub use error::CaseError;
 pub use format::{fmt_num, fmt_si};
 pub use schema::{
     Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, Plate, PlateModel, Predictor,
-    Probe, Run, Scheme, Solid, SolidModel, SolidSph,
+    Probe, Run, Scheme, Solid, SolidModel, SolidSph, SteadyQuantity, SteadyStop,
 };
 pub use validate::{
     H_OVER_DX_RANGE, MIN_CHANNEL_SPACINGS, MIN_PLATE_SPACINGS, WALL_CLEARANCE_SPACINGS,

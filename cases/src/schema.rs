@@ -340,6 +340,65 @@ pub struct Run {
     /// `[[run.probes]]`, default none: extra fluid probes (pressure, velocity) at fixed points.
     #[serde(default)]
     pub probes: Vec<Probe>,
+    /// `checkpoint_interval`, s of simulated time, default 1.0, >= 0 (0: no periodic
+    /// checkpoints): a coupled run writes a restart checkpoint (`RUN/checkpoint/`) at the first
+    /// window end at or after every multiple of it; `fsi run --resume RUN` continues from the
+    /// last one. A run interrupted by SIGINT/SIGTERM writes one in any case.
+    #[serde(default = "default_checkpoint_interval")]
+    pub checkpoint_interval: f64,
+    /// `[run.steady]`, default none: stop the run early once the monitored quantities have
+    /// settled (steady cases).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady: Option<SteadyStop>,
+}
+
+/// A quantity of `probes.csv` that `[run.steady]` can monitor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SteadyQuantity {
+    /// Drag on cylinder + plate [N/m] (`drag` column).
+    #[serde(rename = "drag")]
+    Drag,
+    /// Lift on cylinder + plate [N/m] (`lift` column).
+    #[serde(rename = "lift")]
+    Lift,
+    /// x displacement of point A [m] (`ux_A` column).
+    #[serde(rename = "ux_A")]
+    UxA,
+    /// y displacement of point A [m] (`uy_A` column).
+    #[serde(rename = "uy_A")]
+    UyA,
+}
+
+impl SteadyQuantity {
+    /// The column name in `probes.csv`.
+    pub fn column(self) -> &'static str {
+        match self {
+            Self::Drag => "drag",
+            Self::Lift => "lift",
+            Self::UxA => "ux_A",
+            Self::UyA => "uy_A",
+        }
+    }
+}
+
+/// `[run.steady]`: the steady-stop criterion. With m₁ and m₂ the means of a quantity over the
+/// two consecutive spans `[t − 2 span, t − span]` and `[t − span, t]` of the probe series, the
+/// run stops at the first probe time t ≥ `after` + 2 `span` where
+/// |m₂ − m₁| ≤ `rel_tol` · |m₂| holds for every monitored quantity. Comparing span means (not
+/// the range of the raw signal) makes the test insensitive to the acoustic noise of the weakly
+/// compressible fluid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteadyStop {
+    /// `quantities`, required, non-empty, each one of "drag", "lift", "ux_A", "uy_A".
+    pub quantities: Vec<SteadyQuantity>,
+    /// `rel_tol`, required, in (0, 1): relative change allowed between the two span means.
+    pub rel_tol: f64,
+    /// `span`, required, s, > 0: length of each averaging span.
+    pub span: f64,
+    /// `after`, s, default 0, >= 0: no test before t = after + 2 span (e.g. the inflow ramp).
+    #[serde(default)]
+    pub after: f64,
 }
 
 /// `[[run.probes]]`: a fixed sampling point in the channel.
@@ -353,6 +412,9 @@ pub struct Probe {
     pub at: [f64; 2],
 }
 
+fn default_checkpoint_interval() -> f64 {
+    1.0
+}
 fn default_ramp_time() -> f64 {
     2.0
 }

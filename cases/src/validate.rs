@@ -518,6 +518,37 @@ fn check_run(c: &Check, r: &Run, ch: &Channel) -> Result<(), CaseError> {
         r.probe_interval,
         "sampling interval of probes.csv, s",
     )?;
+    c.non_negative(
+        "run.checkpoint_interval",
+        r.checkpoint_interval,
+        "simulated time between restart checkpoints, s; 0: none",
+    )?;
+    if let Some(st) = &r.steady {
+        if st.quantities.is_empty() {
+            return Err(c.invalid(
+                "run.steady.quantities",
+                "[]",
+                "must name at least one of \"drag\", \"lift\", \"ux_A\", \"uy_A\"",
+            ));
+        }
+        for (i, q) in st.quantities.iter().enumerate() {
+            if st.quantities[..i].contains(q) {
+                return Err(c.inconsistent(
+                    "run.steady.quantities",
+                    format!("{:?} is listed twice", q.column()),
+                ));
+            }
+        }
+        if !(st.rel_tol > 0.0 && st.rel_tol < 1.0) {
+            return Err(c.invalid(
+                "run.steady.rel_tol",
+                fmt_value(st.rel_tol),
+                "must be in (0, 1) (relative change of the span means)",
+            ));
+        }
+        c.positive("run.steady.span", st.span, "averaging span, s")?;
+        c.non_negative("run.steady.after", st.after, "start of the test, s")?;
+    }
     for (i, probe) in r.probes.iter().enumerate() {
         c.identifier(
             &format!("run.probes[{i}].name"),

@@ -566,3 +566,97 @@ fn channel_must_have_positive_size() {
     let text = replace(FSI, "length = 2.5", "length = -2.5");
     assert_invalid(&text, "channel.length", "-2.5", "must be > 0");
 }
+
+// ---- restart and steady stop ([run] checkpoint_interval, [run.steady]) ----
+
+const STEADY: &str = "output_interval = 0.1\n\n[run.steady]\nquantities = [\"drag\", \"uy_A\"]\nrel_tol = 1e-3\nspan = 1.0\nafter = 2.0";
+
+#[test]
+fn checkpoint_interval_defaults_to_one_second_and_rejects_negative_values() {
+    let case = Case::from_toml_str(FSI, ORIGIN).unwrap();
+    assert_eq!(case.run.checkpoint_interval, 1.0);
+    assert!(case.run.steady.is_none());
+    let text = replace(
+        FSI,
+        "output_interval = 0.1",
+        "output_interval = 0.1\ncheckpoint_interval = -1",
+    );
+    assert_invalid(&text, "run.checkpoint_interval", "-1", "must be >= 0");
+    let text = replace(
+        FSI,
+        "output_interval = 0.1",
+        "output_interval = 0.1\ncheckpoint_interval = 0",
+    );
+    assert_eq!(
+        Case::from_toml_str(&text, ORIGIN)
+            .unwrap()
+            .run
+            .checkpoint_interval,
+        0.0
+    );
+}
+
+#[test]
+fn steady_stop_is_read_and_survives_the_resolved_case() {
+    let text = replace(FSI, "output_interval = 0.1", STEADY);
+    let case = Case::from_toml_str(&text, ORIGIN).unwrap();
+    let st = case.run.steady.clone().unwrap();
+    assert_eq!(
+        st.quantities,
+        [
+            fsi_cases::SteadyQuantity::Drag,
+            fsi_cases::SteadyQuantity::UyA
+        ]
+    );
+    assert_eq!((st.rel_tol, st.span, st.after), (1e-3, 1.0, 2.0));
+    let again = Case::from_toml_str(&case.to_toml_string(), ORIGIN).unwrap();
+    assert_eq!(again.run.steady, Some(st));
+    // The criterion is part of the case (and so of its hash).
+    assert_ne!(
+        case.hash(),
+        Case::from_toml_str(FSI, ORIGIN).unwrap().hash()
+    );
+}
+
+#[test]
+fn steady_stop_rejects_bad_values_naming_the_key() {
+    let bad =
+        |from: &str, to: &str| replace(&replace(FSI, "output_interval = 0.1", STEADY), from, to);
+    assert_invalid(
+        &bad("rel_tol = 1e-3", "rel_tol = 1.5"),
+        "run.steady.rel_tol",
+        "1.5",
+        "must be in (0, 1)",
+    );
+    assert_invalid(
+        &bad("span = 1.0", "span = 0"),
+        "run.steady.span",
+        "0",
+        "must be > 0",
+    );
+    assert_invalid(
+        &bad("after = 2.0", "after = -2"),
+        "run.steady.after",
+        "-2",
+        "must be >= 0",
+    );
+    assert_invalid(
+        &bad("quantities = [\"drag\", \"uy_A\"]", "quantities = []"),
+        "run.steady.quantities",
+        "[]",
+        "at least one",
+    );
+    let e = error(&bad(
+        "quantities = [\"drag\", \"uy_A\"]",
+        "quantities = [\"drag\", \"drag\"]",
+    ));
+    assert!(e.to_string().contains("run.steady.quantities"), "{e}");
+    assert!(e.to_string().contains("twice"), "{e}");
+    assert_parse_error(
+        &bad(
+            "quantities = [\"drag\", \"uy_A\"]",
+            "quantities = [\"pressure\"]",
+        ),
+        &["unknown variant `pressure`", "drag"],
+    );
+}

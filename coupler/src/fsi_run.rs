@@ -14,12 +14,16 @@ use std::time::{Duration, Instant};
 
 use fsi_cases::{Case, Predictor as CasePredictor, Scheme as CaseScheme};
 use fsi_reference::summary::{CouplingSummary, FluidSummary, SolidSummary};
-use fsi_reference::{ProbeRow, RunDir, RunStatus, Summary};
+use fsi_reference::{
+    CouplingLogWriter, ProbeRow, ProbeWriter, RunDir, RunStatus, SteadyCriterion, SteadyMonitor,
+    SteadyVerdict, Summary,
+};
 
 use crate::acceleration::{
-    AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingParams, Field,
-    InterfaceLayout, Predictor, RemotePair, Scheme, Window,
+    AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingLoopState, CouplingParams,
+    Field, InterfaceLayout, Predictor, RemotePair, Scheme, Window,
 };
+use crate::checkpoint;
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
 use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT, SOLID};
 use crate::protocol::Command;
@@ -51,6 +55,12 @@ pub enum FsiRunError {
     /// Writing the run directory failed.
     #[error(transparent)]
     RunDir(#[from] fsi_reference::RunDirError),
+    /// A restart file could not be written or read (names the file).
+    #[error(transparent)]
+    Checkpoint(#[from] checkpoint::CheckpointError),
+    /// SIGINT/SIGTERM: the run stopped after a checkpoint (the message says how to resume).
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 /// Options of the coupled run that are not part of the case.
@@ -61,6 +71,12 @@ pub struct FsiOptions {
     pub threads: Option<usize>,
     /// Print a progress line to stderr about once a second.
     pub progress: bool,
+    /// Set (by a signal handler) to stop the run after the current window with a checkpoint
+    /// ([`FsiRunError::Interrupted`]).
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Continue from the run directory's last checkpoint (`checkpoint/coupler.bin`) instead of
+    /// starting at t = 0; the run directory's case.toml must be the one it was written with.
+    pub resume: bool,
 }
 
 impl Default for FsiOptions {
@@ -68,6 +84,8 @@ impl Default for FsiOptions {
         Self {
             threads: None,
             progress: true,
+            stop: None,
+            resume: false,
         }
     }
 }
@@ -132,7 +150,8 @@ fn estimate_points(case: &Case) -> usize {
     }
 }
 
-/// Runs the coupled case `case` (already written to `run_dir/case.toml`) in `run_dir`.
+/// Runs the coupled case `case` (already written to `run_dir/case.toml`) in `run_dir`; with
+/// [`FsiOptions::resume`] it continues from the run directory's last checkpoint instead.
 pub fn run_coupled(
     case: &Case,
     run_dir: &RunDir,
@@ -146,8 +165,31 @@ pub fn run_coupled(
         .as_ref()
         .map(|c| format!("{:?}", c.scheme).to_lowercase())
         .unwrap_or_default();
+    // Read the checkpoint before anything starts: a missing, damaged or foreign one is an
+    // error that names the file.
+    let resume = if opts.resume {
+        let path = checkpoint::dir(run_dir.path()).join(checkpoint::COUPLER_FILE);
+        let (header, state): (_, CouplerState) =
+            checkpoint::read_file(&path, COUPLER, case.hash())?;
+        log.from(
+            "fsi",
+            &format!(
+                "resuming from {} (window {}, t = {} s)",
+                path.display(),
+                header.window,
+                header.t
+            ),
+        )?;
+        Some(state)
+    } else {
+        None
+    };
 
-    let settings = IpcSettings::for_interface(estimate_points(case), INTERFACE_VALUES_PER_POINT);
+    let mut settings =
+        IpcSettings::for_interface(estimate_points(case), INTERFACE_VALUES_PER_POINT);
+    // SIGINT/SIGTERM are the driver's business (FsiOptions::stop): a wait must not return
+    // early on them, the current window is finished first.
+    settings.handle_termination_signals = false;
     if let Err(e) = cleanup_stale_runs(&settings, None, Duration::from_secs(60)) {
         log.from("fsi", &format!("stale shared memory not cleaned: {e}"))?;
     }
@@ -194,7 +236,7 @@ pub fn run_coupled(
     }));
 
     let result = couple(
-        case, run_dir, coupler, params, window, opts, &mut log, start,
+        case, run_dir, coupler, params, window, opts, &mut log, start, resume,
     );
     let shut_down = |procs: &Rc<RefCell<Vec<ParticipantProcess>>>| {
         for p in procs.borrow_mut().iter_mut() {
@@ -214,7 +256,6 @@ pub fn run_coupled(
                 }
             }
             shut_down(&processes);
-            summary.wall_time_s = start.elapsed().as_secs_f64();
             summary.coupling.get_or_insert_with(|| CouplingSummary {
                 scheme: scheme_name.clone(),
                 windows: 0,
@@ -223,6 +264,11 @@ pub fn run_coupled(
                 unconverged_windows: 0,
             });
             run_dir.write_summary(&summary)?;
+            if summary.status == RunStatus::Interrupted {
+                let message = summary.error.clone().unwrap_or_default();
+                log.from("fsi", &message)?;
+                return Err(FsiRunError::Interrupted(message));
+            }
             log.from("fsi", "done")?;
             Ok(FsiOutcome { summary })
         }
@@ -242,8 +288,70 @@ pub fn run_coupled(
     }
 }
 
+/// The writer name of the coupler's restart file.
+const COUPLER: &str = "coupler";
+
+/// The coupler's restart state: everything the next window and the outputs depend on.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct CouplerState {
+    /// Index and start time of the next window.
+    next_window: u64,
+    t: f64,
+    /// Predictor history, Aitken ω / IQN-ILS columns, totals.
+    scheme: CouplingLoopState,
+    /// Output schedule.
+    next_output: f64,
+    next_probe: f64,
+    snapshot: u64,
+    fluid_steps: u64,
+    /// Lengths of the logs at the checkpoint (what a resumed run keeps) and the last probe time.
+    probes_len: u64,
+    probes_last_t: Option<f64>,
+    coupling_len: u64,
+    iterations_len: u64,
+    /// The steady-stop test's samples.
+    steady: Option<SteadyMonitor>,
+    /// Wall time of the run up to the checkpoint, over all earlier segments [s].
+    wall_time_s: f64,
+    /// Number of times the run was resumed before.
+    resumed: u32,
+}
+
 /// A failure inside the window loop, with the summary of what was done so far.
 type Failure = Box<(FsiRunError, Option<Summary>)>;
+
+fn file_len(path: &std::path::Path) -> Result<u64, FsiRunError> {
+    std::fs::metadata(path)
+        .map(|m| m.len())
+        .map_err(|e| FsiRunError::RunDir(io_error(path, e)))
+}
+
+/// The steady-stop test of the case, if any: monitored columns and criterion.
+fn steady_monitor(case: &Case) -> Option<SteadyMonitor> {
+    let st = case.run.steady.as_ref()?;
+    Some(SteadyMonitor::new(
+        st.quantities
+            .iter()
+            .map(|q| q.column().to_owned())
+            .collect(),
+        SteadyCriterion {
+            rel_tol: st.rel_tol,
+            span: st.span,
+            after: st.after,
+        },
+    ))
+}
+
+fn steady_value(name: &str, row: &ProbeRow) -> f64 {
+    let v = match name {
+        "drag" => row.drag,
+        "lift" => row.lift,
+        "ux_A" => row.ux_a,
+        "uy_A" => row.uy_a,
+        _ => None,
+    };
+    v.unwrap_or(f64::NAN)
+}
 
 #[allow(clippy::too_many_arguments)]
 fn couple(
@@ -255,10 +363,12 @@ fn couple(
     opts: &FsiOptions,
     log: &mut fsi_reference::LogWriter,
     start: Instant,
+    resume: Option<CouplerState>,
 ) -> Result<Summary, Failure> {
     let transport = |stage: &'static str| {
         move |source| Box::new((FsiRunError::Transport { stage, source }, None))
     };
+    let plain = |e: FsiRunError| Box::new((e, None));
     coupler
         .wait_for_participants()
         .map_err(transport("waiting for the participants to connect"))?;
@@ -277,7 +387,7 @@ fn couple(
         "fsi",
         &format!("{n} interface points, {dofs} solid dofs, window {window} s"),
     )
-    .map_err(|e| Box::new((e.into(), None)))?;
+    .map_err(|e| plain(e.into()))?;
 
     // Interface data: displacement (convergence-tested, drives the acceleration) and velocity
     // (relaxed with the same coefficients; not tested, like preCICE's FSI3 tutorial, since
@@ -296,29 +406,74 @@ fn couple(
             abs_tol: Some(f64::INFINITY),
         },
     ])
-    .map_err(|e| Box::new((e.into(), None)))?;
-    let mut scheme = CouplingLoop::new(params, layout, vec![0.0; 4 * n])
-        .map_err(|e| Box::new((e.into(), None)))?;
+    .map_err(|e| plain(e.into()))?;
+    let mut scheme =
+        CouplingLoop::new(params, layout, vec![0.0; 4 * n]).map_err(|e| plain(e.into()))?;
     // The fluid's Accept reply carries [drag, lift, steps], the solid's [u_x(A), u_y(A), Newton
     // iterations] (participants module docs).
     let mut pair = RemotePair::new(link, FLUID, SOLID);
 
-    let mut probes = run_dir
-        .probe_writer(&[])
-        .map_err(|e| Box::new((e.into(), None)))?;
-    let mut coupling_log = run_dir
-        .coupling_writer()
-        .map_err(|e| Box::new((e.into(), None)))?;
+    let probes_path = run_dir.file("probes.csv");
+    let coupling_path = run_dir.file("coupling.csv");
     let iterations_path = run_dir.file("coupling_iterations.csv");
-    let mut iteration_log =
-        IterationLog::create(&iterations_path).map_err(|e| Box::new((e.into(), None)))?;
     let end_time = case.run.end_time;
     let n_windows = ((end_time / window) - 1e-9).ceil().max(1.0) as u64;
     let output_every = case.run.output_interval;
     let probe_every = case.run.probe_interval;
-    let (mut next_output, mut next_probe, mut snapshot) = (0.0, 0.0, 0u64);
+    // Checkpoint every `checkpoint_every` windows (0: never; interrupts write one anyway).
+    let checkpoint_every = if case.run.checkpoint_interval > 0.0 {
+        ((case.run.checkpoint_interval / window).round() as u64).max(1)
+    } else {
+        0
+    };
+    let mut st = CouplerState {
+        next_window: 0,
+        t: 0.0,
+        scheme: scheme.export_state(),
+        next_output: 0.0,
+        next_probe: 0.0,
+        snapshot: 0,
+        fluid_steps: 0,
+        probes_len: 0,
+        probes_last_t: None,
+        coupling_len: 0,
+        iterations_len: 0,
+        steady: steady_monitor(case),
+        wall_time_s: 0.0,
+        resumed: 0,
+    };
+    let resumed = resume.is_some();
+    let (mut probes, mut coupling_log, mut iteration_log) = if let Some(saved) = resume {
+        let load = Command::Load {
+            window: saved.next_window,
+            t: saved.t,
+        };
+        pair.both(load)
+            .map_err(transport("loading the participants' restart files"))?;
+        scheme
+            .import_state(saved.scheme.clone())
+            .map_err(|e| plain(e.into()))?;
+        st = saved;
+        st.resumed += 1;
+        let writers = (
+            ProbeWriter::resume(&probes_path, &[], st.probes_len, st.probes_last_t),
+            CouplingLogWriter::resume(&coupling_path, st.coupling_len),
+            IterationLog::resume(&iterations_path, st.iterations_len),
+        );
+        (
+            writers.0.map_err(|e| plain(e.into()))?,
+            writers.1.map_err(|e| plain(e.into()))?,
+            writers.2.map_err(|e| plain(e.into()))?,
+        )
+    } else {
+        (
+            run_dir.probe_writer(&[]).map_err(|e| plain(e.into()))?,
+            run_dir.coupling_writer().map_err(|e| plain(e.into()))?,
+            IterationLog::create(&iterations_path).map_err(|e| plain(e.into()))?,
+        )
+    };
+    let wall_before = st.wall_time_s;
     let mut last_progress = Instant::now();
-    let mut fluid_steps = 0u64;
 
     let partial = |scheme: &CouplingLoop, t: f64| {
         let mut s = Summary::new(&case.name, RunStatus::Failed);
@@ -327,21 +482,27 @@ fn couple(
         s
     };
     let tol = 1e-9 * window;
-    for w in 0..n_windows {
+    let mut stopped: Option<SteadyVerdict> = None;
+    let mut interrupted = false;
+    let mut t_reached = st.t;
+    for w in st.next_window..n_windows {
         let t = w as f64 * window;
-        if t + tol >= next_output {
-            pair.both(Command::Write { step: snapshot, t })
-                .map_err(|e| {
-                    Box::new((
-                        FsiRunError::Transport {
-                            stage: "writing a snapshot",
-                            source: e,
-                        },
-                        Some(partial(&scheme, t)),
-                    ))
-                })?;
-            snapshot += 1;
-            next_output += output_every;
+        if t + tol >= st.next_output {
+            pair.both(Command::Write {
+                step: st.snapshot,
+                t,
+            })
+            .map_err(|e| {
+                Box::new((
+                    FsiRunError::Transport {
+                        stage: "writing a snapshot",
+                        source: e,
+                    },
+                    Some(partial(&scheme, t)),
+                ))
+            })?;
+            st.snapshot += 1;
+            st.next_output += output_every;
         }
         let dt = window.min(end_time - t);
         let record = scheme
@@ -354,41 +515,71 @@ fn couple(
             .write(&record)
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
         let t1 = t + dt;
+        t_reached = t1;
         let (f, a) = pair.accepted();
-        fluid_steps = f.get(2).copied().unwrap_or(0.0) as u64;
-        if t1 + tol >= next_probe {
+        st.fluid_steps = f.get(2).copied().unwrap_or(0.0) as u64;
+        if t1 + tol >= st.next_probe {
+            let row = ProbeRow {
+                t: t1,
+                ux_a: a.first().copied(),
+                uy_a: a.get(1).copied(),
+                drag: f.first().copied(),
+                lift: f.get(1).copied(),
+            };
             probes
-                .write(
-                    &ProbeRow {
-                        t: t1,
-                        ux_a: a.first().copied(),
-                        uy_a: a.get(1).copied(),
-                        drag: f.first().copied(),
-                        lift: f.get(1).copied(),
-                    },
-                    &[],
-                )
+                .write(&row, &[])
                 .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t1)))))?;
-            while next_probe <= t1 + tol {
-                next_probe += probe_every;
+            st.probes_last_t = Some(t1);
+            while st.next_probe <= t1 + tol {
+                st.next_probe += probe_every;
+            }
+            if let Some(m) = st.steady.as_mut() {
+                let values: Vec<f64> = m.names().iter().map(|q| steady_value(q, &row)).collect();
+                stopped = m.push(t1, &values);
             }
         }
         if opts.progress && (last_progress.elapsed().as_secs_f64() > 1.0 || w + 1 == n_windows) {
             last_progress = Instant::now();
             let elapsed = start.elapsed().as_secs_f64();
-            let eta = elapsed / t1 * (end_time - t1);
-            let st = scheme.stats();
+            let eta = elapsed / (t1 - st.t).max(1e-12) * (end_time - t1);
+            let stats = scheme.stats();
             eprintln!(
                 "fsi: t = {t1:.4} s / {end_time} s, window {} ({} it, res {:.1e}), mean {:.2} it/window, \
                  u_y(A) = {:.3} mm, {:.0} s elapsed, ETA {:.0} s",
                 w + 1,
                 record.iterations,
                 record.residual,
-                st.iterations_mean(),
+                stats.iterations_mean(),
                 pair.accepted().1.get(1).copied().unwrap_or(0.0) * 1e3,
                 elapsed,
                 eta
             );
+        }
+        if stopped.is_some() || w + 1 == n_windows {
+            break;
+        }
+        interrupted = opts
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst));
+        let periodic = checkpoint_every > 0 && (w + 1) % checkpoint_every == 0;
+        if interrupted || periodic {
+            st.next_window = w + 1;
+            st.t = t1;
+            st.scheme = scheme.export_state();
+            st.probes_len = file_len(&probes_path).map_err(&plain)?;
+            st.coupling_len = file_len(&coupling_path).map_err(&plain)?;
+            st.iterations_len = file_len(&iterations_path).map_err(&plain)?;
+            st.wall_time_s = wall_before + start.elapsed().as_secs_f64();
+            write_checkpoint(&mut pair, run_dir, case, &st, log).map_err(|e| {
+                let mut s = partial(&scheme, t1);
+                s.extra
+                    .insert("checkpoint_error".into(), e.to_string().into());
+                Box::new((e, Some(s)))
+            })?;
+        }
+        if interrupted {
+            break;
         }
     }
 
@@ -399,20 +590,20 @@ fn couple(
                 stage: "finishing",
                 source: e,
             },
-            Some(partial(&scheme, end_time)),
+            Some(partial(&scheme, t_reached)),
         ))
     })?;
     let fluid_timing = pair.link.timing(FLUID);
     let solid_timing = pair.link.timing(SOLID);
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
-    summary.sim_time_s = end_time;
+    summary.sim_time_s = t_reached;
     summary.threads = opts
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     summary.fluid = Some(FluidSummary {
         particles: f.first().copied().unwrap_or(0.0) as u64,
         dx: case.fluid.as_ref().map_or(0.0, |fl| fl.dx),
-        steps: f.get(1).copied().unwrap_or(fluid_steps as f64) as u64,
+        steps: f.get(1).copied().unwrap_or(st.fluid_steps as f64) as u64,
     });
     summary.solid = Some(SolidSummary {
         dofs: Some(s.first().copied().unwrap_or(dofs as f64) as u64),
@@ -420,6 +611,7 @@ fn couple(
     });
     summary.coupling = Some(coupling_summary(case, &scheme));
     let wall = start.elapsed().as_secs_f64();
+    summary.wall_time_s = wall_before + wall;
     let timing = serde_json::json!({
         "fluid_busy_s": fluid_timing.busy_s,
         "solid_busy_s": solid_timing.busy_s,
@@ -428,7 +620,83 @@ fn couple(
         "wall_s": wall,
     });
     summary.extra.insert("timing".into(), timing);
+    if resumed {
+        summary.extra.insert(
+            "restart".into(),
+            serde_json::json!({
+                "resumed": st.resumed,
+                "wall_time_before_s": wall_before,
+            }),
+        );
+    }
+    if let Some(v) = &stopped {
+        summary.extra.insert("stopped_early".into(), v.to_json());
+        log.from(
+            "fsi",
+            &format!(
+                "steady at t = {} s (all of {:?} changed by at most {} between the last two {} s spans): stopped before run.end_time = {end_time} s",
+                v.t,
+                st.steady.as_ref().map(|m| m.names().to_vec()).unwrap_or_default(),
+                v.criterion.rel_tol,
+                v.criterion.span
+            ),
+        )
+        .map_err(|e| plain(e.into()))?;
+    }
+    if interrupted {
+        summary.status = RunStatus::Interrupted;
+        summary.error = Some(format!(
+            "interrupted by a signal at t = {t_reached} s after window {}; checkpoint written \
+             to {}; resume with: fsi run --resume {}",
+            st.next_window,
+            checkpoint::dir(run_dir.path()).display(),
+            run_dir.path().display()
+        ));
+    }
     Ok(summary)
+}
+
+/// Writes one checkpoint generation (the state at the start of window `st.next_window`): the
+/// participants' files first, then `coupler.bin` atomically (the commit), then the previous
+/// generation is removed.
+fn write_checkpoint<T: crate::transport::CouplerTransport>(
+    pair: &mut RemotePair<T>,
+    run_dir: &RunDir,
+    case: &Case,
+    st: &CouplerState,
+    log: &mut fsi_reference::LogWriter,
+) -> Result<(), FsiRunError> {
+    let saved = Instant::now();
+    let (f, s) = pair
+        .both(Command::Save {
+            window: st.next_window,
+            t: st.t,
+        })
+        .map_err(|source| FsiRunError::Transport {
+            stage: "writing the participants' restart files",
+            source,
+        })?;
+    let path = checkpoint::dir(run_dir.path()).join(checkpoint::COUPLER_FILE);
+    let header = checkpoint::FileHeader {
+        writer: COUPLER.to_owned(),
+        case_hash: case.hash(),
+        window: st.next_window,
+        t: st.t,
+    };
+    let bytes = checkpoint::write_file(&path, &header, st)?;
+    checkpoint::remove_other_generations(run_dir.path(), st.next_window);
+    log.from(
+        "fsi",
+        &format!(
+            "checkpoint at t = {} s (window {}): fluid {} B, solid {} B, coupler {bytes} B, {:.2} s",
+            st.t,
+            st.next_window,
+            f.first().copied().unwrap_or(0.0),
+            s.first().copied().unwrap_or(0.0),
+            saved.elapsed().as_secs_f64()
+        ),
+    )?;
+    Ok(())
 }
 
 /// `coupling_iterations.csv`: one row per sub-iteration (`window, t, iteration, residual,
@@ -448,6 +716,15 @@ impl IterationLog {
         };
         log.put("window,t,iteration,residual,omega\n")?;
         Ok(log)
+    }
+
+    /// Continues the log of a restarted run: cut to `len` bytes, then appended.
+    fn resume(path: &std::path::Path, len: u64) -> Result<Self, fsi_reference::RunDirError> {
+        let file = fsi_reference::rundir::truncate_for_append(path, len)?;
+        Ok(Self {
+            out: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+        })
     }
 
     fn put(&mut self, text: &str) -> Result<(), fsi_reference::RunDirError> {

@@ -97,6 +97,10 @@ impl ParticipantProcess {
             cmd.env("RAYON_NUM_THREADS", n.to_string());
         }
         cmd.stdin(Stdio::null());
+        // A process group of its own: the terminal's SIGINT (Ctrl-C) goes to the foreground
+        // group, i.e. to `fsi` only, which then stops the participants in order (checkpoint,
+        // Finish) instead of having them die mid-window before it can.
+        std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
         let child = cmd.spawn().map_err(|source| LaunchError::Spawn {
             participant: participant.name(),
             exe: exe.clone(),

@@ -7,9 +7,13 @@
 //!   window loop.
 //! * [`participants`]: the FEM plate and the SPH fluid as protocol servers.
 //! * [`fsi_run`]: the coupler's driver of a coupled run.
+//! * [`checkpoint`]: restart files (container, atomic writes, generations).
+//! * [`signals`]: SIGINT/SIGTERM → stop after the current window with a checkpoint.
 pub mod acceleration;
+pub mod checkpoint;
 pub mod fsi_run;
 pub mod launch;
 pub mod participants;
 pub mod protocol;
+pub mod signals;
 pub mod transport;

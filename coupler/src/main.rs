@@ -64,6 +64,10 @@ struct RunArgs {
     /// Worker threads per participant (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Continue the coupled run in RUN_DIR from its last checkpoint (RUN_DIR/checkpoint/),
+    /// in place, with the case as run (RUN_DIR/case.toml).
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "set", "solid"])]
+    resume: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -119,6 +123,7 @@ fn main() -> ExitCode {
         set: Vec::new(),
         solid: None,
         threads: None,
+        resume: None,
     }));
     let result = match command {
         Command::Run(args) => run(args),
@@ -178,6 +183,10 @@ fn report(run_dir: &Path) -> Result<ExitCode> {
 }
 
 fn run(args: RunArgs) -> Result<ExitCode> {
+    let stop = fsi_coupler::signals::stop_flag().context("cannot install the signal handlers")?;
+    if let Some(dir) = &args.resume {
+        return resume(dir, args.threads, stop);
+    }
     let case_path = args.case.clone().unwrap_or_else(default_case);
     let mut set = args.set.clone();
     if let Some(solid) = args.solid {
@@ -229,19 +238,10 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         let opts = fsi_coupler::fsi_run::FsiOptions {
             threads: args.threads,
             progress: true,
+            stop: Some(stop),
+            resume: false,
         };
-        fsi_coupler::fsi_run::run_coupled(&case, &run_dir, &opts).with_context(|| {
-            format!(
-                "coupled run of {} failed; the run directory {} keeps what was written",
-                case.name,
-                out.display()
-            )
-        })?;
-        match fsi_reference::report(&out) {
-            Ok(outcome) => print_outcome(&outcome),
-            Err(e) => eprintln!("fsi: report failed: {e}"),
-        }
-        return Ok(ExitCode::SUCCESS);
+        return coupled(&case, &run_dir, &opts);
     }
 
     let participant_args = vec![
@@ -260,11 +260,44 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         )?);
     }
     let mut failed = Vec::new();
+    let mut interrupted = false;
     for proc in &mut processes {
-        let status = proc.wait()?;
-        if !status.success() {
+        // Poll, so that SIGINT/SIGTERM to `fsi` stops the participant (its own process group
+        // does not get the terminal's Ctrl-C).
+        let status = loop {
+            if let Some(status) = proc.try_exit_status()? {
+                break status;
+            }
+            if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                interrupted = true;
+                proc.terminate(std::time::Duration::from_secs(10));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        };
+        if !status.success() && !interrupted {
             failed.push(format!("{} ({status})", proc.participant.name()));
         }
+    }
+    if interrupted {
+        let mut summary =
+            fsi_reference::Summary::new(&case.name, fsi_reference::RunStatus::Interrupted);
+        summary.sim_time_s = std::fs::read_to_string(run_dir.file("probes.csv"))
+            .ok()
+            .and_then(|t| fsi_reference::Probes::parse(&t).ok())
+            .and_then(|p| p.last_time())
+            .unwrap_or(0.0);
+        let message = format!(
+            "interrupted by a signal at t = {} s; single-participant runs write no restart \
+             checkpoint: run the case again (what was written stays in {})",
+            summary.sim_time_s,
+            out.display()
+        );
+        summary.error = Some(message.clone());
+        run_dir
+            .write_summary(&summary)
+            .with_context(|| format!("cannot write the summary into {}", out.display()))?;
+        eprintln!("fsi: {message}");
+        return Ok(ExitCode::from(fsi_coupler::signals::INTERRUPTED_EXIT));
     }
     if !failed.is_empty() {
         bail!(
@@ -278,6 +311,64 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         Err(e) => eprintln!("fsi: report failed: {e}"),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Runs (or resumes) a coupled case and reports; an interrupted run exits with
+/// [`fsi_coupler::signals::INTERRUPTED_EXIT`] and the command that resumes it.
+fn coupled(
+    case: &Case,
+    run_dir: &fsi_reference::RunDir,
+    opts: &fsi_coupler::fsi_run::FsiOptions,
+) -> Result<ExitCode> {
+    use fsi_coupler::fsi_run::{FsiRunError, run_coupled};
+    let out = run_dir.path();
+    match run_coupled(case, run_dir, opts) {
+        Ok(_) => {}
+        Err(FsiRunError::Interrupted(message)) => {
+            eprintln!("fsi: {message}");
+            return Ok(ExitCode::from(fsi_coupler::signals::INTERRUPTED_EXIT));
+        }
+        Err(e) => {
+            return Err(anyhow::Error::new(e).context(format!(
+                "coupled run of {} failed; the run directory {} keeps what was written",
+                case.name,
+                out.display()
+            )));
+        }
+    }
+    match fsi_reference::report(out) {
+        Ok(outcome) => print_outcome(&outcome),
+        Err(e) => eprintln!("fsi: report failed: {e}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `fsi run --resume RUN_DIR`: continues a coupled run from its last checkpoint.
+fn resume(
+    dir: &Path,
+    threads: Option<usize>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<ExitCode> {
+    let run_dir = fsi_reference::RunDir::open(dir)
+        .with_context(|| format!("cannot resume: no run directory {}", dir.display()))?;
+    let case_file = run_dir.file("case.toml");
+    let case =
+        load_case(&case_file, &[]).with_context(|| format!("cannot resume {}", dir.display()))?;
+    let scene = case.derived().scene;
+    if !(scene.fluid && scene.solid) {
+        bail!(
+            "cannot resume {}: only coupled runs (fluid + solid) write restart checkpoints",
+            dir.display()
+        );
+    }
+    eprintln!("fsi: resuming {} in {}", case.name, dir.display());
+    let opts = fsi_coupler::fsi_run::FsiOptions {
+        threads,
+        progress: true,
+        stop: Some(stop),
+        resume: true,
+    };
+    coupled(&case, &run_dir, &opts)
 }
 
 fn bench(which: BenchCommand) -> Result<ExitCode> {

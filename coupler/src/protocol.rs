@@ -11,6 +11,8 @@
 //! | [`Command::Restore`] | – | – |
 //! | [`Command::Write`] | – | – |
 //! | [`Command::Finish`] | – | – |
+//! | [`Command::Save`] | – | the size of the restart file written (bytes) |
+//! | [`Command::Load`] | – | – |
 //!
 //! A reply with status [`Status::Error`] carries an [`ErrorCode`] in the header and a UTF-8
 //! message in the payload (packed eight bytes per `f64` word, see [`encode_text`]), so messages
@@ -32,7 +34,7 @@ pub const MAGIC: u32 = 0x4653_4943;
 
 /// Version of this message model. Bump on any change of [`Header`] or of the meaning of a
 /// command or payload.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Header kind of a request (coupler → participant).
 pub const KIND_REQUEST: u32 = 1;
@@ -97,6 +99,10 @@ pub enum CommandCode {
     Write = 5,
     /// See [`Command::Finish`].
     Finish = 6,
+    /// See [`Command::Save`].
+    Save = 7,
+    /// See [`Command::Load`].
+    Load = 8,
 }
 
 impl CommandCode {
@@ -109,6 +115,8 @@ impl CommandCode {
             4 => Self::Restore,
             5 => Self::Write,
             6 => Self::Finish,
+            7 => Self::Save,
+            8 => Self::Load,
             _ => return None,
         })
     }
@@ -122,6 +130,8 @@ impl CommandCode {
             Self::Restore => "restore",
             Self::Write => "write",
             Self::Finish => "finish",
+            Self::Save => "save",
+            Self::Load => "load",
         }
     }
 }
@@ -163,6 +173,23 @@ pub enum Command {
     },
     /// End of the run: flush outputs and end the serve loop.
     Finish,
+    /// Restart: write the state at the start of window `window` (time `t`; between windows,
+    /// after the `Accept` of window − 1) to the participant's restart file for that window in
+    /// the run directory (`checkpoint/NAME-WINDOW.bin`), atomically.
+    Save {
+        /// Index of the next window.
+        window: u64,
+        /// Its start time (s).
+        t: f64,
+    },
+    /// Restart: after `Setup`, replace the state by the one of the restart file of window
+    /// `window` (time `t`).
+    Load {
+        /// Index of the next window.
+        window: u64,
+        /// Its start time (s).
+        t: f64,
+    },
 }
 
 impl Command {
@@ -175,6 +202,8 @@ impl Command {
             Self::Restore { .. } => CommandCode::Restore,
             Self::Write { .. } => CommandCode::Write,
             Self::Finish => CommandCode::Finish,
+            Self::Save { .. } => CommandCode::Save,
+            Self::Load { .. } => CommandCode::Load,
         }
     }
 }
@@ -340,6 +369,10 @@ impl Header {
                 h.step = step;
                 h.t = t;
             }
+            Command::Save { window, t } | Command::Load { window, t } => {
+                h.window = window;
+                h.t = t;
+            }
         }
         h
     }
@@ -440,6 +473,14 @@ impl Header {
                 t: self.t,
             },
             CommandCode::Finish => Command::Finish,
+            CommandCode::Save => Command::Save {
+                window: self.window,
+                t: self.t,
+            },
+            CommandCode::Load => Command::Load {
+                window: self.window,
+                t: self.t,
+            },
         })
     }
 
@@ -510,6 +551,11 @@ mod tests {
             Command::Restore { window: 11 },
             Command::Write { step: 4, t: 2.5 },
             Command::Finish,
+            Command::Save { window: 12, t: 0.5 },
+            Command::Load {
+                window: 13,
+                t: 0.75,
+            },
         ];
         for (i, c) in commands.iter().enumerate() {
             let h = Header::request(c, i as u64 + 1, 0xabc, 17);

@@ -7,7 +7,7 @@
 //! periodic in x; periodic images are reached with an x shift of ±L attached to each range.
 
 /// Geometry of the cell grid.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Grid {
     /// Lower-left corner of the box [m].
     pub origin: [f64; 2],
@@ -148,7 +148,7 @@ impl Grid {
 }
 
 /// Cell start offsets of one particle set sorted by cell.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct CellList {
     /// The grid.
     pub grid: Grid,

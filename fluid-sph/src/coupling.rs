@@ -20,7 +20,7 @@ pub struct InterfacePoint {
 
 /// Positions, velocities and accelerations of a driven body's particles, in the order of
 /// [`FluidSolver::interface_points`].
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct BodyKinematics {
     /// Positions x [m].
     pub pos: Vec<[f64; 2]>,
@@ -44,7 +44,7 @@ pub struct WindowForces {
     pub steps: u64,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 struct Window {
     t0: f64,
     t1: f64,
@@ -53,7 +53,7 @@ struct Window {
 }
 
 /// Kinematics windows of the driven bodies.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct DrivenBodies {
     windows: Vec<Option<Window>>,
 }
@@ -63,6 +63,11 @@ impl DrivenBodies {
         Self {
             windows: vec![None; n_bodies],
         }
+    }
+
+    /// Number of bodies it has a slot for.
+    pub(crate) fn n_bodies(&self) -> usize {
+        self.windows.len()
     }
 
     /// Set the boundary particles of every driven body to its kinematics at time `t`.
@@ -95,11 +100,12 @@ impl DrivenBodies {
     }
 }
 
-/// An in-memory copy of the whole fluid state.
-#[derive(Clone, Debug)]
+/// An in-memory copy of the whole fluid state (serializable for restart files, see
+/// [`crate::checkpoint_io`]).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct FluidCheckpoint {
-    state: FluidState,
-    driven: DrivenBodies,
+    pub(crate) state: FluidState,
+    pub(crate) driven: DrivenBodies,
 }
 
 impl<K: Kernel> FluidSolver<K> {

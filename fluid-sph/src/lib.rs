@@ -14,6 +14,7 @@
 
 pub mod bench;
 pub mod cell_list;
+pub mod checkpoint_io;
 pub mod coupling;
 pub mod delta_plus_sph;
 pub mod density_diffusion;

@@ -8,7 +8,7 @@ use crate::params::FluidParams;
 use serde::Serialize;
 
 /// Role of a moving particle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum ParticleKind {
     /// Ordinary fluid particle.

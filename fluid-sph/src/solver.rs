@@ -24,7 +24,7 @@ use crate::wendland_c2::WendlandC2;
 use rayon::prelude::*;
 
 /// The complete, restorable fluid state.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct FluidState {
     /// Simulated time [s].
     pub t: f64,

@@ -132,6 +132,16 @@ impl PvdSeries {
             entries: Vec::new(),
         }
     }
+    /// A series that continues the snapshots `entries` (`(time, file)`) already written (restart).
+    pub fn with_entries(path: PathBuf, entries: Vec<(f64, String)>) -> Self {
+        Self { path, entries }
+    }
+
+    /// Snapshots so far: `(time, relative file name)`.
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
     /// Add a snapshot file (relative name) at time `t` and rewrite the collection.
     pub fn push(&mut self, t: f64, file: &str) -> Result<(), SphError> {
         self.entries.push((t, file.to_string()));

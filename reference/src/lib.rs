@@ -32,6 +32,7 @@ pub mod data;
 pub mod plot;
 pub mod report;
 pub mod rundir;
+pub mod steady;
 pub mod summary;
 pub mod table;
 
@@ -48,6 +49,7 @@ pub use rundir::{
     CouplingLogWriter, CouplingRecord, LogWriter, ProbeRow, ProbeWriter, Probes, RunDir,
     RunDirError, RunDirOptions,
 };
+pub use steady::{SteadyCriterion, SteadyMonitor, SteadyVerdict};
 pub use summary::{Measured, RunStatus, Summary};
 pub use table::{Quantity, RefValue, ReferenceTable};
 

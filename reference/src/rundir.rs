@@ -131,6 +131,32 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunDirError> {
     fs::rename(&tmp, path).map_err(io_err("renaming into place", path))
 }
 
+/// Opens `path` for appending after cutting it to `len` bytes; an error if it is shorter
+/// (the file lost data that a checkpoint relies on).
+pub fn truncate_for_append(path: &Path, len: u64) -> Result<File, RunDirError> {
+    let file = OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io_err("opening", path))?;
+    let have = file.metadata().map_err(io_err("reading", path))?.len();
+    if have < len {
+        return Err(RunDirError::Io {
+            action: "resuming",
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                format!("{have} bytes, the checkpoint needs {len}"),
+            ),
+        });
+    }
+    file.set_len(len).map_err(io_err("truncating", path))?;
+    drop(file);
+    OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(io_err("opening", path))
+}
+
 /// Options of [`RunDir::create_with`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct RunDirOptions {
@@ -292,6 +318,25 @@ impl ProbeWriter {
         Ok(w)
     }
 
+    /// Continues an existing `path` written by [`ProbeWriter::create`] with the same columns
+    /// (restart): cuts it to its first `len` bytes (what was written up to the checkpoint),
+    /// then appends; `last_t` is the time of the last row kept, for the increasing-time check.
+    pub fn resume(
+        path: &Path,
+        extra_columns: &[&str],
+        len: u64,
+        last_t: Option<f64>,
+    ) -> Result<ProbeWriter, RunDirError> {
+        let mut columns: Vec<String> = PROBE_COLUMNS.iter().map(|s| s.to_string()).collect();
+        columns.extend(extra_columns.iter().map(|c| c.to_string()));
+        Ok(ProbeWriter {
+            out: BufWriter::new(truncate_for_append(path, len)?),
+            path: path.to_path_buf(),
+            columns,
+            last_t,
+        })
+    }
+
     /// The column names, header order.
     pub fn columns(&self) -> &[String] {
         &self.columns
@@ -389,6 +434,15 @@ impl CouplingLogWriter {
         };
         w.line(&COUPLING_COLUMNS.join(","))?;
         Ok(w)
+    }
+
+    /// Continues an existing coupling.csv (restart): cuts it to its first `len` bytes, then
+    /// appends.
+    pub fn resume(path: &Path, len: u64) -> Result<CouplingLogWriter, RunDirError> {
+        Ok(CouplingLogWriter {
+            out: BufWriter::new(truncate_for_append(path, len)?),
+            path: path.to_path_buf(),
+        })
     }
 
     fn line(&mut self, text: &str) -> Result<(), RunDirError> {

@@ -1,7 +1,7 @@
 //! `summary.json`: the machine-readable result of a run (DESIGN §9).
 //!
 //! Keys other tools rely on (never renamed; nested objects whose dotted paths are these names):
-//! `case`, `status` (`"ok"` | `"failed"`), `wall_time_s`, `sim_time_s`, `threads`,
+//! `case`, `status` (`"ok"` | `"failed"` | `"interrupted"`), `wall_time_s`, `sim_time_s`, `threads`,
 //! `point_a.ux`, `point_a.uy`, `drag`, `lift` (each a number for steady cases or
 //! `{mean, amplitude, frequency_hz}` for periodic ones, see [`Measured`]), `fluid.particles`,
 //! `fluid.dx`, `fluid.steps`, `solid.dofs` or `solid.particles`, `coupling.scheme`,
@@ -23,6 +23,9 @@ pub enum RunStatus {
     Ok,
     /// The run failed; `error` says why.
     Failed,
+    /// The run was stopped by SIGINT/SIGTERM after writing a restart checkpoint; `error` says
+    /// how to resume.
+    Interrupted,
 }
 
 /// A measured (or reference) quantity: a number for steady cases, mean ± amplitude [frequency]

@@ -56,8 +56,9 @@ impl AlphaCoefficients {
     }
 }
 
-/// State at one time level: everything needed to continue bit-identically.
-#[derive(Debug, Clone, PartialEq)]
+/// State at one time level: everything needed to continue bit-identically (serializable for
+/// restart files).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DynamicState {
     /// Time t \[s\].
     pub t: f64,

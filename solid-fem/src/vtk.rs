@@ -172,6 +172,15 @@ impl VtkSeries {
         }
     }
 
+    /// A series in `dir` that continues the snapshots `entries` already written (restart).
+    pub fn with_entries(dir: &Path, name: &str, entries: Vec<(f64, String)>) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            name: name.to_owned(),
+            entries,
+        }
+    }
+
     /// Snapshots written so far: `(time, file name)`.
     pub fn entries(&self) -> &[(f64, String)] {
         &self.entries

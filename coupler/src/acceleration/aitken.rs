@@ -16,7 +16,7 @@
 
 use std::ops::Range;
 
-use super::{Acceleration, CouplingError, InterfaceLayout, gather};
+use super::{Acceleration, AccelerationState, CouplingError, InterfaceLayout, gather};
 
 /// Aitken relaxation state.
 #[derive(Debug, Clone)]
@@ -110,6 +110,21 @@ impl Acceleration for Aitken {
 
     fn last_omega(&self) -> Option<f64> {
         Some(self.omega)
+    }
+
+    fn export_state(&self) -> AccelerationState {
+        AccelerationState::Aitken { omega: self.omega }
+    }
+
+    fn import_state(&mut self, state: AccelerationState) -> Result<(), CouplingError> {
+        match state {
+            AccelerationState::Aitken { omega } => {
+                self.omega = omega;
+                self.iteration = 0;
+                Ok(())
+            }
+            other => Err(other.mismatch("Aitken")),
+        }
     }
 }
 

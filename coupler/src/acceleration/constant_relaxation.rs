@@ -43,6 +43,17 @@ impl Acceleration for ConstantRelaxation {
 
     fn accept_window(&mut self) {}
 
+    fn export_state(&self) -> super::AccelerationState {
+        super::AccelerationState::Stateless
+    }
+
+    fn import_state(&mut self, state: super::AccelerationState) -> Result<(), CouplingError> {
+        match state {
+            super::AccelerationState::Stateless => Ok(()),
+            other => Err(other.mismatch("constant relaxation")),
+        }
+    }
+
     fn last_omega(&self) -> Option<f64> {
         Some(self.omega)
     }

@@ -294,7 +294,7 @@ impl WindowRecord {
 }
 
 /// Totals over the windows done so far (for `summary.json`).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CouplingStats {
     /// Windows done.
     pub windows: usize,
@@ -315,6 +315,19 @@ impl CouplingStats {
             self.iterations_total as f64 / self.windows as f64
         }
     }
+}
+
+/// The state of a [`CouplingLoop`] between windows (see [`CouplingLoop::export_state`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CouplingLoopState {
+    /// Converged interface data of the last window, x_n.
+    pub last: Vec<f64>,
+    /// Of the window before, x_{n−1} (linear predictor).
+    pub before: Option<Vec<f64>>,
+    /// The acceleration's carried state (None: explicit scheme).
+    pub acceleration: Option<super::AccelerationState>,
+    /// Totals so far.
+    pub stats: CouplingStats,
 }
 
 /// The coupling driver: owns the scheme's state across windows (acceleration, converged
@@ -382,6 +395,42 @@ impl CouplingLoop {
     /// Totals so far.
     pub fn stats(&self) -> &CouplingStats {
         &self.stats
+    }
+
+    /// Everything the next window depends on (restart files): the converged interface data
+    /// of the last two windows (predictor), the acceleration's carried state and the totals.
+    /// Call between windows.
+    pub fn export_state(&self) -> CouplingLoopState {
+        CouplingLoopState {
+            last: self.history.last().to_vec(),
+            before: self.history.before().map(<[f64]>::to_vec),
+            acceleration: self.acceleration.as_ref().map(|a| a.export_state()),
+            stats: self.stats,
+        }
+    }
+
+    /// Continues from a state of [`CouplingLoop::export_state`] of a loop with the same
+    /// parameters and layout.
+    pub fn import_state(&mut self, state: CouplingLoopState) -> Result<(), CouplingError> {
+        let n = self.layout.len();
+        if state.last.len() != n || state.before.as_ref().is_some_and(|b| b.len() != n) {
+            return Err(CouplingError::Layout(format!(
+                "restart: saved interface data of {} values, the layout has {n}",
+                state.last.len()
+            )));
+        }
+        match (self.acceleration.as_mut(), state.acceleration) {
+            (Some(acc), Some(s)) => acc.import_state(s)?,
+            (None, None) => {}
+            _ => {
+                return Err(CouplingError::Parameter(
+                    "restart: the saved scheme is explicit/implicit, the case's is not".into(),
+                ));
+            }
+        }
+        self.history = History::from_parts(state.last, state.before);
+        self.stats = state.stats;
+        Ok(())
     }
 
     /// Couples `pair` over `window` and returns the window's record.

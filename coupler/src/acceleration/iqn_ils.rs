@@ -23,7 +23,7 @@
 
 use std::ops::Range;
 
-use super::{Acceleration, CouplingError, InterfaceLayout, dot, gather};
+use super::{Acceleration, AccelerationState, CouplingError, InterfaceLayout, dot, gather};
 
 /// Parameters of [`IqnIls`] (see [`super::AccelerationParams::IqnIls`] for their meaning and
 /// defaults).
@@ -226,6 +226,51 @@ impl Acceleration for IqnIls {
 
     fn last_omega(&self) -> Option<f64> {
         self.last_omega
+    }
+
+    fn export_state(&self) -> AccelerationState {
+        AccelerationState::IqnIls {
+            v: self.v.clone(),
+            w: self.w.clone(),
+            tag: self.tag.clone(),
+            window: self.window,
+            filtered: self.filtered,
+            last_omega: self.last_omega,
+        }
+    }
+
+    fn import_state(&mut self, state: AccelerationState) -> Result<(), CouplingError> {
+        let AccelerationState::IqnIls {
+            v,
+            w,
+            tag,
+            window,
+            filtered,
+            last_omega,
+        } = state
+        else {
+            return Err(state.mismatch("IQN-ILS"));
+        };
+        let m: usize = self.primary.iter().map(|r| r.len()).sum();
+        let full = self.primary.iter().map(|r| r.end).max().unwrap_or(0);
+        if v.len() != w.len()
+            || v.len() != tag.len()
+            || v.iter().any(|c| c.len() != m)
+            || w.iter().any(|c| c.len() < full)
+        {
+            return Err(CouplingError::Parameter(
+                "restart: the saved IQN-ILS columns do not fit this interface".to_owned(),
+            ));
+        }
+        self.v = v;
+        self.w = w;
+        self.tag = tag;
+        self.window = window;
+        self.filtered = filtered;
+        self.last_omega = last_omega;
+        self.r_prev = None;
+        self.x_tilde_prev.clear();
+        Ok(())
     }
 }
 

@@ -32,8 +32,8 @@ use std::ops::Range;
 use serde::{Deserialize, Serialize};
 
 pub use coupling_loop::{
-    CouplingError, CouplingLoop, CouplingStats, IterationRecord, Partitioned, RemotePair, Window,
-    WindowRecord, WindowStatus,
+    CouplingError, CouplingLoop, CouplingLoopState, CouplingStats, IterationRecord, Partitioned,
+    RemotePair, Window, WindowRecord, WindowStatus,
 };
 
 /// One named block of the interface vector.
@@ -149,6 +149,53 @@ pub trait Acceleration {
 
     /// The relaxation factor of the last [`Acceleration::next`], for rules that have one.
     fn last_omega(&self) -> Option<f64>;
+
+    /// What carries over to the next window (for restart files); called between windows.
+    fn export_state(&self) -> AccelerationState;
+
+    /// Takes over a state from [`Acceleration::export_state`] of the same rule and interface
+    /// layout (restart); an error if it belongs to another rule or does not fit.
+    fn import_state(&mut self, state: AccelerationState) -> Result<(), CouplingError>;
+}
+
+/// The state of an [`Acceleration`] that carries from window to window (restart files).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum AccelerationState {
+    /// Nothing carries over (constant relaxation).
+    Stateless,
+    /// Aitken: the last factor ω (the next window starts from it, capped at ω_init).
+    Aitken {
+        /// Last ω.
+        omega: f64,
+    },
+    /// IQN-ILS: the columns kept from past windows.
+    IqnIls {
+        /// Columns Δr (primary length), newest first.
+        v: Vec<Vec<f64>>,
+        /// Columns Δx̃ (full length), newest first.
+        w: Vec<Vec<f64>>,
+        /// Window of each column.
+        tag: Vec<u64>,
+        /// Windows accepted so far.
+        window: u64,
+        /// Columns removed by the filter so far.
+        filtered: usize,
+        /// Last relaxation factor (None after a quasi-Newton step).
+        last_omega: Option<f64>,
+    },
+}
+
+impl AccelerationState {
+    pub(crate) fn mismatch(&self, rule: &str) -> CouplingError {
+        let found = match self {
+            Self::Stateless => "constant relaxation",
+            Self::Aitken { .. } => "Aitken",
+            Self::IqnIls { .. } => "IQN-ILS",
+        };
+        CouplingError::Parameter(format!(
+            "restart: the saved state is of {found}, the case uses {rule}"
+        ))
+    }
 }
 
 /// Explicit (one pass per window) or implicit (sub-iterations until convergence).

@@ -25,6 +25,16 @@ impl History {
         &self.last
     }
 
+    /// x_{n−1}, once two windows are known.
+    pub fn before(&self) -> Option<&[f64]> {
+        self.before.as_deref()
+    }
+
+    /// A history from its parts (restart).
+    pub fn from_parts(last: Vec<f64>, before: Option<Vec<f64>>) -> Self {
+        Self { last, before }
+    }
+
     /// Records the value x_{n+1} a window ended with.
     pub fn push(&mut self, value: &[f64]) {
         let old = std::mem::replace(&mut self.last, value.to_vec());

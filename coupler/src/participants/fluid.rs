@@ -9,7 +9,7 @@ use fluid_sph::vtk::PvdSeries;
 use fluid_sph::{FluidSolver, Scene};
 use fsi_cases::Case;
 
-use super::{push_pairs, to_pairs};
+use super::{DiskCheckpoint, RestartFiles, push_pairs, to_pairs};
 use crate::protocol::Command;
 use crate::transport::{HandlerError, ParticipantServer, ParticipantTransport, ServeEnd};
 
@@ -44,6 +44,58 @@ struct FluidServer {
     fluid_pvd: PvdSeries,
     walls_pvd: PvdSeries,
     snapshots: usize,
+    restart: RestartFiles,
+}
+
+/// The fluid's restart state between windows.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct FluidRestart {
+    solver: FluidCheckpoint,
+    /// Kinematics at the start of the next window.
+    start: BodyKinematics,
+    snapshots: usize,
+    fluid_pvd: Vec<(f64, String)>,
+    walls_pvd: Vec<(f64, String)>,
+}
+
+impl DiskCheckpoint for FluidServer {
+    type State = FluidRestart;
+
+    fn save_state(&self) -> Result<FluidRestart, HandlerError> {
+        if let Some((w, _)) = &self.window_start {
+            return Err(HandlerError::solver(format!(
+                "save requested inside window {w} (only between windows)"
+            )));
+        }
+        Ok(FluidRestart {
+            solver: self.solver.checkpoint(),
+            start: self.start.clone(),
+            snapshots: self.snapshots,
+            fluid_pvd: self.fluid_pvd.entries().to_vec(),
+            walls_pvd: self.walls_pvd.entries().to_vec(),
+        })
+    }
+
+    fn load_state(&mut self, state: FluidRestart) -> Result<(), HandlerError> {
+        let n = self.reference.len();
+        let k = &state.start;
+        if k.pos.len() != n || k.vel.len() != n || k.acc.len() != n {
+            return Err(HandlerError::solver(format!(
+                "restart file: {} interface kinematics, this scene has {n} plate particles",
+                k.pos.len()
+            )));
+        }
+        self.solver
+            .restore_checked(&state.solver)
+            .map_err(|e| HandlerError::solver(e.to_string()))?;
+        self.end = state.start.clone();
+        self.start = state.start;
+        self.window_start = None;
+        self.snapshots = state.snapshots;
+        self.fluid_pvd = PvdSeries::with_entries(self.vtk_dir.join("fluid.pvd"), state.fluid_pvd);
+        self.walls_pvd = PvdSeries::with_entries(self.vtk_dir.join("walls.pvd"), state.walls_pvd);
+        Ok(())
+    }
 }
 
 impl FluidServer {
@@ -133,6 +185,8 @@ impl FluidServer {
                     self.solver.steps() as f64,
                 ]);
             }
+            Command::Save { window, t } => self.restart.save(&*self, window, t, output)?,
+            Command::Load { window, t } => self.restart.clone().load(self, window, t)?,
         }
         Ok(())
     }
@@ -182,6 +236,11 @@ pub fn serve<T: ParticipantTransport>(
         walls_pvd: PvdSeries::new(vtk_dir.join("walls.pvd")),
         vtk_dir,
         snapshots: 0,
+        restart: RestartFiles {
+            run_dir: run_dir.to_path_buf(),
+            name: super::FLUID.to_owned(),
+            case_hash: case.hash(),
+        },
     };
     let mut ps = ParticipantServer::new(transport, case.hash());
     Ok(ps.serve(|cmd, input, output| server.handle(cmd, input, output))?)

@@ -14,11 +14,90 @@
 //!
 //! Both keep the state at the start of the window (taken at its first `Advance`) so that
 //! `Restore` makes the next `Advance` start from the same state, bit for bit.
+//!
+//! Restart (`Save`/`Load`, reply `[bytes written]` / `[]`): every participant implements
+//! [`DiskCheckpoint`] (its state between windows as one serde type) and answers the two
+//! commands with [`RestartFiles::save`] and [`RestartFiles::load`], which write and read
+//! `RUN/checkpoint/NAME-WINDOW.bin` in the container of [`crate::checkpoint`].
 
 pub mod fluid;
 pub mod solid;
 
+use std::path::PathBuf;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
 use crate::transport::HandlerError;
+
+/// A participant's state between windows on disk (restart). `save_state` is called only
+/// between windows (after `Accept`, before the next `Advance`); `load_state` after `Setup`.
+/// The state must hold everything the participant's next window depends on (solver state,
+/// the interface kinematics it interpolates from, output counters and series), so that a
+/// resumed run continues bit for bit.
+pub trait DiskCheckpoint {
+    /// The serialized state.
+    type State: Serialize + DeserializeOwned;
+
+    /// The state now.
+    fn save_state(&self) -> Result<Self::State, HandlerError>;
+
+    /// Replaces the state (check that it fits, e.g. particle counts; error otherwise).
+    fn load_state(&mut self, state: Self::State) -> Result<(), HandlerError>;
+}
+
+/// Where and under which name and case a participant keeps its restart files.
+#[derive(Debug, Clone)]
+pub struct RestartFiles {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// The participant's name (file prefix and writer tag).
+    pub name: String,
+    /// Hash of the case it runs.
+    pub case_hash: u64,
+}
+
+impl RestartFiles {
+    /// Answers `Save { window, t }`: writes `p`'s state atomically and replies its size.
+    pub fn save<P: DiskCheckpoint>(
+        &self,
+        p: &P,
+        window: u64,
+        t: f64,
+        output: &mut Vec<f64>,
+    ) -> Result<(), HandlerError> {
+        let state = p.save_state()?;
+        let path = crate::checkpoint::participant_file(&self.run_dir, &self.name, window);
+        let header = crate::checkpoint::FileHeader {
+            writer: self.name.clone(),
+            case_hash: self.case_hash,
+            window,
+            t,
+        };
+        let bytes = crate::checkpoint::write_file(&path, &header, &state)
+            .map_err(|e| HandlerError::solver(e.to_string()))?;
+        output.push(bytes as f64);
+        Ok(())
+    }
+
+    /// Answers `Load { window, t }`: reads the restart file of that window into `p`.
+    pub fn load<P: DiskCheckpoint>(
+        &self,
+        p: &mut P,
+        window: u64,
+        t: f64,
+    ) -> Result<(), HandlerError> {
+        let state = crate::checkpoint::read_participant(
+            &self.run_dir,
+            &self.name,
+            self.case_hash,
+            window,
+            t,
+        )
+        .map_err(|e| HandlerError::solver(e.to_string()))?;
+        p.load_state(state)
+    }
+}
 
 /// The participant names used on the transport.
 pub const FLUID: &str = "fluid-sph";

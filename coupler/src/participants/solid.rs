@@ -8,7 +8,7 @@ use solid_fem::coupling::{FemSolid, InterfaceKinematics, SolidParticipant};
 use solid_fem::params::FemParams;
 use solid_fem::vtk::VtkSeries;
 
-use super::{push_pairs, to_pairs};
+use super::{DiskCheckpoint, RestartFiles, push_pairs, to_pairs};
 use crate::protocol::Command;
 use crate::transport::{HandlerError, ParticipantServer, ParticipantTransport, ServeEnd};
 
@@ -29,7 +29,60 @@ struct SolidServer {
     window_start: Option<(u64, <FemSolid as SolidParticipant>::Checkpoint)>,
     kinematics: InterfaceKinematics,
     vtk: Option<VtkSeries>,
+    vtk_dir: std::path::PathBuf,
     newton_in_window: usize,
+    restart: RestartFiles,
+}
+
+/// The plate's restart state between windows.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct SolidRestart {
+    state: solid_fem::generalized_alpha::DynamicState,
+    vtk: Vec<(f64, String)>,
+}
+
+impl DiskCheckpoint for SolidServer {
+    type State = SolidRestart;
+
+    fn save_state(&self) -> Result<SolidRestart, HandlerError> {
+        if let Some((w, _)) = &self.window_start {
+            return Err(HandlerError::solver(format!(
+                "save requested inside window {w} (only between windows)"
+            )));
+        }
+        Ok(SolidRestart {
+            state: self.solid.checkpoint(),
+            vtk: self
+                .vtk
+                .as_ref()
+                .map(|v| v.entries().to_vec())
+                .unwrap_or_default(),
+        })
+    }
+
+    fn load_state(&mut self, restart: SolidRestart) -> Result<(), HandlerError> {
+        let own = self.solid.integrator().state();
+        let n = own.u.len();
+        let s = &restart.state;
+        let lengths = [
+            s.u.len(),
+            s.v.len(),
+            s.a.len(),
+            s.f_ext.len(),
+            s.f_int.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(HandlerError::solver(format!(
+                "restart file: state vectors of {lengths:?} dofs, this plate has {n}"
+            )));
+        }
+        self.solid.restore(s);
+        self.window_start = None;
+        if let Some(v) = self.vtk.as_mut() {
+            *v = VtkSeries::with_entries(&self.vtk_dir, "plate", restart.vtk);
+        }
+        Ok(())
+    }
 }
 
 impl SolidServer {
@@ -94,6 +147,8 @@ impl SolidServer {
             Command::Finish => {
                 output.push(self.solid.integrator().model().n_free() as f64);
             }
+            Command::Save { window, t } => self.restart.save(&*self, window, t, output)?,
+            Command::Load { window, t } => self.restart.clone().load(self, window, t)?,
         }
         Ok(())
     }
@@ -107,15 +162,20 @@ pub fn serve<T: ParticipantTransport>(
 ) -> Result<ServeEnd, SolidServeError> {
     let params = FemParams::from_case(case).map_err(|e| SolidServeError::Setup(e.to_string()))?;
     let solid = FemSolid::new(&params).map_err(|e| SolidServeError::Setup(e.to_string()))?;
-    let vtk = RunDir::open(run_dir)
-        .ok()
-        .map(|d| VtkSeries::new(&d.vtk_dir(), "plate"));
+    let vtk_dir = RunDir::open(run_dir).ok().map(|d| d.vtk_dir());
+    let vtk = vtk_dir.as_ref().map(|d| VtkSeries::new(d, "plate"));
     let mut server = SolidServer {
         solid,
         window_start: None,
         kinematics: InterfaceKinematics::default(),
         vtk,
+        vtk_dir: vtk_dir.unwrap_or_default(),
         newton_in_window: 0,
+        restart: RestartFiles {
+            run_dir: run_dir.to_path_buf(),
+            name: super::SOLID.to_owned(),
+            case_hash: case.hash(),
+        },
     };
     let mut ps = ParticipantServer::new(transport, case.hash());
     Ok(ps.serve(|cmd, input, output| server.handle(cmd, input, output))?)
