@@ -1,0 +1,230 @@
+//! SIGINT/SIGTERM: `fsi run` stops all processes cleanly. A coupled run finishes its current
+//! window, writes a checkpoint, lets both participants finish, writes `summary.json` with
+//! status "interrupted" and exits with 130 and the command that resumes it; nothing is left
+//! behind (processes, shared memory). The terminal's Ctrl-C reaches the whole foreground
+//! process group, so the tests send SIGINT to the group, as a terminal does: the participants
+//! run in groups of their own and must not die first.
+
+use std::os::unix::process::CommandExt;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use fsi_tests::{
+    fsi_exe, processes_mentioning, read_summary, repo_root, run_fsi, scratch_dir, text,
+};
+
+const LIMIT: Duration = Duration::from_secs(300);
+
+/// Starts `fsi ARGS` as the leader of a new process group (like a shell job).
+fn start(args: &[&str]) -> Child {
+    Command::new(fsi_exe())
+        .args(args)
+        .current_dir(repo_root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .process_group(0)
+        .spawn()
+        .unwrap()
+}
+
+fn rows(p: &Path) -> usize {
+    std::fs::read_to_string(p)
+        .map(|t| t.lines().count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+fn wait_for_rows(child: &mut Child, probes: &Path, n: usize) {
+    let start = Instant::now();
+    while rows(probes) < n {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        assert!(start.elapsed() < LIMIT, "the run did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn signal(target: &str, sig: &str) {
+    let ok = Command::new("kill")
+        .args([sig, "--", target])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {target} failed");
+}
+
+/// Waits (at most `limit`) for the child and returns (exit code, stdout + stderr).
+fn wait_exit(child: Child, limit: Duration) -> (Option<i32>, String) {
+    let start = Instant::now();
+    let mut child = child;
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        assert!(
+            start.elapsed() < limit,
+            "fsi did not stop within {limit:?} of the signal"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    (o.status.code(), text(&o))
+}
+
+fn assert_nothing_left(run_dir: &Path) {
+    let needle = run_dir.to_str().unwrap().to_owned();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let left = processes_mentioning(&needle);
+        if left.is_empty() {
+            break;
+        }
+        assert!(Instant::now() < deadline, "processes left behind: {left:?}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let stale = shared_memory_of(run_dir);
+    assert!(
+        stale.is_empty(),
+        "stale shared memory of the run: {stale:?}"
+    );
+}
+
+/// The run's iceoryx2 files (ports, services, nodes, data segments) in /dev/shm and
+/// /tmp/iceoryx2, by the run id that log.txt names; iceoryx2's global management segment,
+/// which stays after a clean end too, is not counted.
+fn shared_memory_of(run_dir: &Path) -> Vec<String> {
+    let log = std::fs::read_to_string(run_dir.join("log.txt")).unwrap();
+    let run_id = log
+        .split(", run ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .expect("log.txt names the run id")
+        .to_owned();
+    let mut found = Vec::new();
+    let mut visit = vec![
+        std::path::PathBuf::from("/dev/shm"),
+        std::path::PathBuf::from("/tmp/iceoryx2"),
+    ];
+    while let Some(dir) = visit.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                visit.push(e.path());
+            } else if name.contains(&run_id) && !name.ends_with(".global_mgmt") {
+                found.push(e.path().display().to_string());
+            }
+        }
+    }
+    found
+}
+
+fn coupled_args(out: &Path) -> Vec<String> {
+    [
+        "run",
+        "cases/fsi3.toml",
+        "--threads",
+        "1",
+        "--set",
+        "run.end_time=0.012",
+        "--out",
+        out.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+#[test]
+fn ctrl_c_stops_a_coupled_run_with_a_checkpoint_and_the_resumed_run_matches() {
+    let dir = scratch_dir("sigint");
+    let reference = dir.join("reference");
+    let args = coupled_args(&reference);
+    let o = run_fsi(&args.iter().map(String::as_str).collect::<Vec<_>>(), LIMIT);
+    assert!(o.status.success(), "{}", text(&o));
+
+    let out = dir.join("run");
+    let args = coupled_args(&out);
+    let mut child = start(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    wait_for_rows(&mut child, &out.join("probes.csv"), 4);
+    assert!(
+        !shared_memory_of(&out).is_empty(),
+        "the shared-memory check does not see the running run"
+    );
+    // Ctrl-C in a terminal: SIGINT to the whole foreground process group.
+    signal(&format!("-{}", child.id()), "-INT");
+    let (code, said) = wait_exit(child, Duration::from_secs(30));
+    assert_eq!(code, Some(130), "{said}");
+    assert!(said.contains("fsi run --resume"), "{said}");
+    let s = read_summary(&out);
+    assert_eq!(s["status"], "interrupted", "{s}");
+    assert!(s["error"].as_str().unwrap().contains("--resume"), "{s}");
+    let windows = s["coupling"]["windows"].as_u64().unwrap();
+    assert!((1..24).contains(&windows), "{s}");
+    assert_eq!(
+        rows(&out.join("probes.csv")) as u64,
+        windows,
+        "probes flushed"
+    );
+    assert!(out.join("checkpoint/coupler.bin").is_file());
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(!log.contains("error"), "a participant failed:\n{log}");
+    assert_nothing_left(&out);
+
+    let o = run_fsi(
+        &["run", "--resume", out.to_str().unwrap(), "--threads", "1"],
+        LIMIT,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(read_summary(&out)["status"], "ok");
+    for f in ["probes.csv", "coupling.csv"] {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == std::fs::read(reference.join(f)).unwrap(),
+            "{f}: interrupted + resumed differs from the uninterrupted run"
+        );
+    }
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn sigterm_to_fsi_alone_stops_the_coupled_run_cleanly() {
+    let out = scratch_dir("sigterm").join("run");
+    let args = coupled_args(&out);
+    let mut child = start(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    wait_for_rows(&mut child, &out.join("probes.csv"), 3);
+    signal(&child.id().to_string(), "-TERM");
+    let (code, said) = wait_exit(child, Duration::from_secs(30));
+    assert_eq!(code, Some(130), "{said}");
+    assert_eq!(read_summary(&out)["status"], "interrupted");
+    assert!(out.join("checkpoint/coupler.bin").is_file());
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn ctrl_c_stops_a_single_participant_run() {
+    // CSM3 (solid only) for 10 s of simulated time: long enough to be interrupted.
+    let out = scratch_dir("sigint-solid").join("run");
+    let mut child = start(&[
+        "run",
+        "cases/csm3.toml",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    wait_for_rows(&mut child, &out.join("probes.csv"), 3);
+    signal(&format!("-{}", child.id()), "-INT");
+    let (code, said) = wait_exit(child, Duration::from_secs(30));
+    assert_eq!(code, Some(130), "{said}");
+    assert!(said.contains("interrupted"), "{said}");
+    let s = read_summary(&out);
+    assert_eq!(s["status"], "interrupted", "{s}");
+    assert!(s["sim_time_s"].as_f64().unwrap() > 0.0, "{s}");
+    let needle = out.to_str().unwrap().to_owned();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !processes_mentioning(&needle).is_empty() {
+        assert!(Instant::now() < deadline, "processes left behind");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
