@@ -26,7 +26,7 @@ use crate::protocol::Command;
 use crate::transport::ipc::{
     COUPLER_PID_ENV, IpcCoupler, IpcSettings, RUN_ID_ENV, RunId, cleanup_stale_runs,
 };
-use crate::transport::{CouplerLink, ReplyTimeouts, TransportError};
+use crate::transport::{CouplerLink, LinkTiming, ReplyTimeouts, TransportError};
 
 /// Errors of a coupled run.
 #[derive(Debug, thiserror::Error)]
@@ -320,10 +320,18 @@ fn couple(
     let mut last_progress = Instant::now();
     let mut fluid_steps = 0u64;
 
+    // Link timings at the loop start and after the last completed window (a failed run keeps
+    // its split too).
+    let loop_start = Instant::now();
+    let at_loop_start = [pair.link.timing(FLUID), pair.link.timing(SOLID)];
+    let timings = std::cell::Cell::new(at_loop_start);
     let partial = |scheme: &CouplingLoop, t: f64| {
         let mut s = Summary::new(&case.name, RunStatus::Failed);
         s.sim_time_s = t;
         s.coupling = Some(coupling_summary(case, scheme));
+        let (wall, loop_s) = (start.elapsed(), loop_start.elapsed());
+        let timing = timing_json(at_loop_start, timings.get(), loop_s, wall);
+        s.extra.insert("timing".into(), timing);
         s
     };
     let tol = 1e-9 * window;
@@ -353,6 +361,7 @@ fn couple(
         iteration_log
             .write(&record)
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
+        timings.set([pair.link.timing(FLUID), pair.link.timing(SOLID)]);
         let t1 = t + dt;
         let (f, a) = pair.accepted();
         fluid_steps = f.get(2).copied().unwrap_or(0.0) as u64;
@@ -402,6 +411,7 @@ fn couple(
             Some(partial(&scheme, end_time)),
         ))
     })?;
+    let loop_s = loop_start.elapsed();
     let fluid_timing = pair.link.timing(FLUID);
     let solid_timing = pair.link.timing(SOLID);
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
@@ -419,16 +429,39 @@ fn couple(
         particles: None,
     });
     summary.coupling = Some(coupling_summary(case, &scheme));
-    let wall = start.elapsed().as_secs_f64();
-    let timing = serde_json::json!({
-        "fluid_busy_s": fluid_timing.busy_s,
-        "solid_busy_s": solid_timing.busy_s,
-        "transport_s": fluid_timing.overhead_s() + solid_timing.overhead_s(),
-        "coupler_s": (wall - fluid_timing.wall_s - solid_timing.wall_s).max(0.0),
-        "wall_s": wall,
-    });
+    let timing = timing_json(
+        at_loop_start,
+        [fluid_timing, solid_timing],
+        loop_s,
+        start.elapsed(),
+    );
     summary.extra.insert("timing".into(), timing);
     Ok(summary)
+}
+
+/// summary.json's `timing` [s]: `fluid_busy_s`, `solid_busy_s`: the participants' handler
+/// times in the window loop; `transport_s`: the rest of the loop's wall time `loop_s`, i.e.
+/// transport and wake-ups plus the coupler's own work per window (acceleration, CSV lines): an
+/// upper bound of the transport cost (the solid's handlers of the commands sent to both at once
+/// overlap the fluid's and are counted once); `coupler_s`: the time outside the loop
+/// (start-up: processes, solver set-up, `Setup`; `Finish`); `calls`: requests in the loop.
+fn timing_json(
+    at_start: [LinkTiming; 2],
+    now: [LinkTiming; 2],
+    loop_s: Duration,
+    wall: Duration,
+) -> serde_json::Value {
+    let busy = |k: usize| now[k].busy_s - at_start[k].busy_s;
+    let (loop_s, wall) = (loop_s.as_secs_f64(), wall.as_secs_f64());
+    serde_json::json!({
+        "fluid_busy_s": busy(0),
+        "solid_busy_s": busy(1),
+        "transport_s": (loop_s - busy(0) - busy(1)).max(0.0),
+        "coupler_s": wall - loop_s,
+        "loop_s": loop_s,
+        "calls": now[0].calls + now[1].calls - at_start[0].calls - at_start[1].calls,
+        "wall_s": wall,
+    })
 }
 
 /// `coupling_iterations.csv`: one row per sub-iteration (`window, t, iteration, residual,

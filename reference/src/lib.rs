@@ -12,6 +12,10 @@
 //! * [`analysis`]: [`analysis::TimeSeries`]; mean ± amplitude [frequency] over the last full
 //!   period by hysteresis-guarded upward crossings ([`analysis::last_full_period`]); settled
 //!   value of steady signals ([`analysis::settled`]).
+//! * [`butterworth`]: zero-phase (forward–backward) Butterworth low-pass filter
+//!   ([`butterworth::Butterworth`]), used on the noisy SPH force probes before their analysis.
+//! * [`force_filter`]: the low-pass of the SPH drag and lift before their analysis (cut-off tied
+//!   to the run's u_y(A) frequency), reported in summary.json's `force_filter`.
 //! * [`rundir`]: the run directory of DESIGN §9 and its writers ([`rundir::RunDir`],
 //!   [`rundir::ProbeWriter`], [`rundir::CouplingLogWriter`], [`rundir::LogWriter`]) and the
 //!   probes.csv reader ([`rundir::Probes`]); the one piece of code every participant uses.
@@ -28,7 +32,9 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod analysis;
+pub mod butterworth;
 pub mod data;
+pub mod force_filter;
 pub mod plot;
 pub mod report;
 pub mod rundir;

@@ -14,6 +14,7 @@ use crate::analysis::{
     self, PeriodOptions, PeriodStats, SignalKind, SteadyStats, TimeSeries, detect_kind,
 };
 use crate::data::{featflow_series, featflow_series_info};
+use crate::force_filter::{AppliedFilter, ForceFilterOptions, ReferenceSource, filter_force};
 use crate::plot::{Color, Figure, Line, LineStyle, PlotError};
 use crate::rundir::{
     CASE_FILE, PROBES_FILE, Probes, ProbesError, REPORT_FILE, RunDir, RunDirError, SUMMARY_FILE,
@@ -65,6 +66,8 @@ pub struct MeasureOptions {
     /// Trailing fraction of the run's time span over which a steady value is averaged, in
     /// (0, 1]. Default 0.1 (the last 10 %).
     pub steady_window_fraction: f64,
+    /// The low-pass of drag and lift before a periodic analysis ([`crate::force_filter`]).
+    pub force_filter: ForceFilterOptions,
 }
 
 impl Default for MeasureOptions {
@@ -73,6 +76,7 @@ impl Default for MeasureOptions {
             kind: KindChoice::Auto,
             period: PeriodOptions::default(),
             steady_window_fraction: 0.1,
+            force_filter: ForceFilterOptions::default(),
         }
     }
 }
@@ -96,6 +100,11 @@ pub struct QuantityResult {
     pub comparison: Option<Comparison>,
     /// Why the analysis failed.
     pub error: Option<String>,
+    /// The filtered (and end-trimmed) series the measurement was taken on, for forces of
+    /// periodic runs ([`crate::force_filter`]); `None`: measured on `series` itself.
+    pub filtered: Option<TimeSeries>,
+    /// The same analysis on the unfiltered series (forces of filtered runs), for comparison.
+    pub unfiltered: Option<Measured>,
 }
 
 /// The measurements of a run.
@@ -111,6 +120,10 @@ pub struct Measurements {
     pub quantities: Vec<QuantityResult>,
     /// Last probe time [s].
     pub sim_time_s: Option<f64>,
+    /// The force filter as applied (periodic runs with forces).
+    pub force_filter: Option<AppliedFilter>,
+    /// Why the forces of a periodic run were not filtered.
+    pub force_filter_note: Option<String>,
 }
 
 impl Measurements {
@@ -138,20 +151,66 @@ impl Measurements {
             },
         };
         let table = ReferenceTable::embedded().ok();
-        let quantities = series
+        let mut quantities: Vec<QuantityResult> = series
             .into_iter()
             .map(|(q, ts)| {
                 let reference = table.and_then(|t| t.finest(case, q)).cloned();
                 measure_one(q, ts, kind, reference, opts)
             })
             .collect();
-        Measurements {
+        let mut m = Measurements {
             case: case.to_string(),
             kind,
             kind_source,
-            quantities,
+            quantities: Vec::new(),
             sim_time_s: probes.last_time(),
+            force_filter: None,
+            force_filter_note: None,
+        };
+        let has_forces = quantities.iter().any(|q| !q.quantity.is_displacement());
+        if kind == SignalKind::Periodic && has_forces && opts.force_filter.enabled {
+            match filter_reference(&quantities, case, table) {
+                Some((f_ref, source)) => {
+                    for q in quantities
+                        .iter_mut()
+                        .filter(|q| !q.quantity.is_displacement())
+                    {
+                        match filter_force(&q.series, f_ref, source, &opts.force_filter) {
+                            Ok((filtered, applied)) => {
+                                q.unfiltered = q.measured;
+                                let raw_error = q.error.take();
+                                let mut f = measure_one(q.quantity, filtered, kind, None, opts);
+                                if f.measured.is_none() && q.unfiltered.is_none() {
+                                    f.error = f.error.or(raw_error);
+                                }
+                                q.measured = f.measured;
+                                q.period = f.period;
+                                q.error = f.error;
+                                q.filtered = Some(f.series);
+                                q.comparison = match (&q.measured, &q.reference) {
+                                    (Some(v), Some(r)) => Some(Comparison::new(v, r)),
+                                    _ => None,
+                                };
+                                m.force_filter = Some(applied);
+                            }
+                            Err(e) => {
+                                m.force_filter_note =
+                                    Some(format!("{}: not filtered: {e}", q.quantity.label()));
+                            }
+                        }
+                    }
+                }
+                None => {
+                    m.force_filter_note = Some(
+                        "forces not filtered: no u_y(A) frequency measured and no Featflow \
+                         frequency for this case to set the cut-off"
+                            .into(),
+                    );
+                }
+            }
         }
+        m.quantities = quantities;
+        m
     }
 
     /// [`Measurements::from_probes`] on probes.csv text.
@@ -179,6 +238,37 @@ impl Measurements {
         r
     }
 
+    /// summary.json's `force_filter`: the filter as applied with the unfiltered results of
+    /// drag and lift (`unfiltered.drag`, `unfiltered.lift`), or `{"applied": false, "note"}`
+    /// for a periodic run whose forces could not be filtered; `None` when there is nothing to
+    /// say (steady runs, no forces).
+    pub fn force_filter_json(&self) -> Option<Value> {
+        if let Some(f) = &self.force_filter {
+            let mut v = f.to_json();
+            let mut raw = Map::new();
+            for q in &self.quantities {
+                if let Some(u) = q.unfiltered {
+                    raw.insert(
+                        q.quantity.column().to_string(),
+                        serde_json::to_value(u).unwrap_or(Value::Null),
+                    );
+                }
+            }
+            if let Value::Object(o) = &mut v {
+                o.insert("applied".into(), json!(true));
+                o.insert("unfiltered".into(), Value::Object(raw));
+                if let Some(n) = &self.force_filter_note {
+                    o.insert("note".into(), json!(n));
+                }
+            }
+            Some(v)
+        } else {
+            self.force_filter_note
+                .as_ref()
+                .map(|n| json!({ "applied": false, "note": n }))
+        }
+    }
+
     /// Per-quantity analysis details for summary.json's extra key `analysis`.
     pub fn analysis_json(&self) -> Value {
         let mut per = Map::new();
@@ -186,6 +276,7 @@ impl Measurements {
             let v = if let Some(p) = &q.period {
                 json!({
                     "method": "last full period between upward mid-level crossings",
+                    "signal": if q.filtered.is_some() { "filtered (force_filter)" } else { "raw" },
                     "t_start": p.t_start, "t_end": p.t_end,
                     "periods_found": p.n_periods,
                     "period_spread": p.period_spread,
@@ -209,6 +300,33 @@ impl Measurements {
     }
 }
 
+/// f_ref of the force filter: the u_y(A) frequency measured in this run, else the Featflow
+/// u_y(A) frequency of the case, else its Featflow lift frequency.
+fn filter_reference(
+    quantities: &[QuantityResult],
+    case: &str,
+    table: Option<&ReferenceTable>,
+) -> Option<(f64, ReferenceSource)> {
+    let measured_uy = quantities
+        .iter()
+        .find(|q| q.quantity == Quantity::UyA)
+        .and_then(|q| q.period.as_ref())
+        .map(|p| p.frequency_hz)
+        .filter(|f| f.is_finite() && *f > 0.0);
+    if let Some(f) = measured_uy {
+        return Some((f, ReferenceSource::RunUy));
+    }
+    let featflow = |q: Quantity| {
+        table
+            .and_then(|t| t.finest(case, q))
+            .and_then(|r| r.frequency_hz)
+            .filter(|f| *f > 0.0)
+    };
+    featflow(Quantity::UyA)
+        .map(|f| (f, ReferenceSource::FeatflowUy))
+        .or_else(|| featflow(Quantity::Lift).map(|f| (f, ReferenceSource::FeatflowLift)))
+}
+
 fn finite_or_null(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
 }
@@ -229,6 +347,8 @@ fn measure_one(
         reference,
         comparison: None,
         error: None,
+        filtered: None,
+        unfiltered: None,
     };
     match kind {
         SignalKind::Periodic => match analysis::last_full_period(&r.series, &opts.period) {
@@ -430,7 +550,14 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
             o
         }
     };
-    for k in ["point_a", "drag", "lift", "reference", "analysis"] {
+    for k in [
+        "point_a",
+        "drag",
+        "lift",
+        "reference",
+        "analysis",
+        "force_filter",
+    ] {
         obj.remove(k);
     }
     let mut point_a = Map::new();
@@ -463,6 +590,9 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
         );
     }
     obj.insert("analysis".into(), m.analysis_json());
+    if let Some(ff) = m.force_filter_json() {
+        obj.insert("force_filter".into(), ff);
+    }
     let text = serde_json::to_string_pretty(&Value::Object(obj)).unwrap_or_default() + "\n";
     write_atomic(&summary_path, text.as_bytes())?;
 
@@ -666,6 +796,7 @@ fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> St
     let _ = writeln!(o, "## Comparison with Featflow (finest level)\n");
     o.push_str(&comparison_table(m));
     o.push('\n');
+    o.push_str(&force_filter_markdown(m));
     let refs: Vec<String> = m
         .quantities
         .iter()
@@ -739,6 +870,67 @@ fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> St
     o
 }
 
+/// report.md's section on the force filter: what was applied and the raw against the filtered
+/// values (empty when there is nothing to say).
+pub fn force_filter_markdown(m: &Measurements) -> String {
+    let mut o = String::new();
+    if m.force_filter.is_none() && m.force_filter_note.is_none() {
+        return o;
+    }
+    let _ = writeln!(o, "## Forces: filtered before the analysis\n");
+    if let Some(f) = &m.force_filter {
+        let _ = writeln!(
+            o,
+            "Drag and lift from the SPH fluid carry acoustic noise; they are measured on the \
+             filtered signal: {}. probes.csv keeps the raw signal.\n",
+            f.describe()
+        );
+        let _ = writeln!(o, "| quantity | raw | filtered | Featflow |");
+        let _ = writeln!(o, "|---|---|---|---|");
+        for q in m
+            .quantities
+            .iter()
+            .filter(|q| !q.quantity.is_displacement())
+        {
+            let parts = |v: Option<Measured>| -> [String; 3] {
+                match v {
+                    Some(Measured::Periodic {
+                        mean,
+                        amplitude,
+                        frequency_hz,
+                    }) => [
+                        sig(mean, 5, false),
+                        sig(amplitude, 5, false),
+                        sig(frequency_hz, 5, false),
+                    ],
+                    Some(Measured::Steady(v)) => [sig(v, 5, false), "–".into(), "–".into()],
+                    None => ["–".into(), "–".into(), "–".into()],
+                }
+            };
+            let (raw, filt) = (parts(q.unfiltered), parts(q.measured));
+            let refv = parts(q.reference.as_ref().map(RefValue::measured));
+            for (k, what) in ["mean [N/m]", "amplitude [N/m]", "frequency [Hz]"]
+                .iter()
+                .enumerate()
+            {
+                let _ = writeln!(
+                    o,
+                    "| {} {what} | {} | {} | {} |",
+                    q.quantity.label(),
+                    raw[k],
+                    filt[k],
+                    refv[k]
+                );
+            }
+        }
+        o.push('\n');
+    }
+    if let Some(n) = &m.force_filter_note {
+        let _ = writeln!(o, "Note: {n}\n");
+    }
+    o
+}
+
 /// The plot of one quantity over time: the run's series (last three periods for periodic
 /// runs), with the Featflow u_y(A) series aligned on the last upward crossing (FSI2/FSI3), or
 /// the Featflow table value (mean dashed, mean ± amplitude dotted) otherwise.
@@ -764,12 +956,31 @@ pub fn quantity_figure(q: &QuantityResult, m: &Measurements, width: u32, height:
     };
     let shown = ts.window(t0, t1).scaled(f);
     fig.x_range = (t1 > t0).then_some((t0, t1));
-    fig.add_line(
-        Line::new(shown.t, shown.y)
-            .label("this run")
-            .color(Color::BLUE)
-            .width(2.0),
-    );
+    match (&q.filtered, &m.force_filter) {
+        (Some(filtered), Some(ff)) => {
+            fig.add_line(
+                Line::new(shown.t, shown.y)
+                    .label("this run, raw")
+                    .color(Color::rgb(170, 200, 235))
+                    .width(1.0),
+            );
+            let fl = filtered.window(t0, t1).scaled(f);
+            fig.add_line(
+                Line::new(fl.t, fl.y)
+                    .label(format!("filtered (low-pass {:.1} Hz)", ff.cutoff_hz))
+                    .color(Color::BLUE)
+                    .width(2.0),
+            );
+        }
+        _ => {
+            fig.add_line(
+                Line::new(shown.t, shown.y)
+                    .label("this run")
+                    .color(Color::BLUE)
+                    .width(2.0),
+            );
+        }
+    }
     let mut has_series = false;
     if q.quantity == Quantity::UyA
         && let (Some(info), Some(p)) = (featflow_series_info(&m.case), &q.period)
@@ -945,6 +1156,90 @@ mod tests {
         let png = std::fs::read(dir.join("uy_A.png")).unwrap();
         let pm = tiny_skia::Pixmap::decode_png(&png).unwrap();
         assert_eq!((pm.width(), pm.height()), (960, 540));
+    }
+
+    #[test]
+    fn noisy_forces_are_filtered_and_both_results_reported() {
+        // FSI2-like run sampled every ms for 6 s: clean u_y(A) at 1.93 Hz; drag 215 + 77.6
+        // sin(2·2π f t) and lift 0.6 + 237.8 sin(2π f t) with acoustic sines at 47 and 61 Hz.
+        let tmp = TempDir::new("report-filter");
+        let dir = tmp.path().join("run");
+        let rd = RunDir::create(&dir).unwrap();
+        rd.write_case("name = \"fsi2\"\n").unwrap();
+        let mut w = rd.probe_writer(&[]).unwrap();
+        let f = 1.93;
+        for k in 1..=6000 {
+            let t = k as f64 * 1e-3;
+            let ph = 2.0 * PI * f * t;
+            let acoustic = (2.0 * PI * 47.0 * t).sin() + (2.0 * PI * 61.0 * t + 1.0).sin();
+            w.write(
+                &ProbeRow {
+                    t,
+                    ux_a: Some(-0.0148 + 0.0127 * (2.0 * ph).cos()),
+                    uy_a: Some(1.25e-3 + 0.0816 * ph.sin()),
+                    drag: Some(215.0 + 77.6 * (2.0 * ph).sin() + 30.0 * acoustic),
+                    lift: Some(0.6 + 237.8 * ph.sin() + 60.0 * acoustic),
+                },
+                &[],
+            )
+            .unwrap();
+        }
+        drop(w);
+        let out = report(&dir).unwrap();
+        let m = &out.measurements;
+        let ff = m.force_filter.as_ref().expect("filter applied");
+        assert_eq!(ff.reference_source, ReferenceSource::RunUy);
+        assert!((ff.cutoff_hz / 19.3 - 1.0).abs() < 1e-3, "{}", ff.cutoff_hz);
+        let check = |q: Quantity, mean: f64, amp: f64, freq: f64| {
+            let r = m.get(q).unwrap();
+            let Some(Measured::Periodic {
+                mean: m_,
+                amplitude,
+                frequency_hz,
+            }) = r.measured
+            else {
+                panic!("{q:?}: {:?}", r.error)
+            };
+            // Filtered: amplitude and frequency within 0.5 %, mean within 0.5 % of the amplitude.
+            assert!(
+                (amplitude / amp - 1.0).abs() < 5e-3,
+                "{q:?} amp {amplitude}"
+            );
+            assert!(
+                (frequency_hz / freq - 1.0).abs() < 5e-3,
+                "{q:?} f {frequency_hz}"
+            );
+            assert!((m_ - mean).abs() < 5e-3 * amp, "{q:?} mean {m_}");
+            // Raw: the acoustic sines either widen the band (lift) or fake crossings, so that
+            // a noise cycle is taken for the period (drag): off by more than 10 % either way.
+            let Some(Measured::Periodic { amplitude: raw, .. }) = r.unfiltered else {
+                panic!("{q:?} no raw result")
+            };
+            assert!((raw / amp - 1.0).abs() > 0.1, "{q:?} raw amp {raw}");
+        };
+        check(Quantity::Drag, 215.0, 77.6, 2.0 * f);
+        check(Quantity::Lift, 0.6, 237.8, f);
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out.summary).unwrap()).unwrap();
+        assert_eq!(v["force_filter"]["applied"], true);
+        assert_eq!(v["force_filter"]["order"], 4);
+        assert!(
+            v["force_filter"]["unfiltered"]["lift"]["amplitude"]
+                .as_f64()
+                .unwrap()
+                > 280.0
+        );
+        assert!((v["lift"]["amplitude"].as_f64().unwrap() / 237.8 - 1.0).abs() < 5e-3);
+        assert_eq!(
+            v["analysis"]["quantities"]["drag"]["signal"],
+            "filtered (force_filter)"
+        );
+        let md = std::fs::read_to_string(&out.report).unwrap();
+        assert!(
+            md.contains("## Forces: filtered before the analysis"),
+            "{md}"
+        );
+        assert!(md.contains("| lift amplitude [N/m] |"), "{md}");
     }
 
     #[test]
