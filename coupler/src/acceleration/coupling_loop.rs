@@ -322,8 +322,11 @@ impl CouplingStats {
 pub struct CouplingLoopState {
     /// Converged interface data of the last window, x_n.
     pub last: Vec<f64>,
-    /// Of the window before, x_{n−1} (linear predictor).
+    /// Of the window before, x_{n−1} (linear and quadratic predictors).
     pub before: Option<Vec<f64>>,
+    /// Of the window before that, x_{n−2} (quadratic predictor).
+    #[serde(default)]
+    pub before2: Option<Vec<f64>>,
     /// The acceleration's carried state (None: explicit scheme).
     pub acceleration: Option<super::AccelerationState>,
     /// Totals so far.
@@ -398,12 +401,13 @@ impl CouplingLoop {
     }
 
     /// Everything the next window depends on (restart files): the converged interface data
-    /// of the last two windows (predictor), the acceleration's carried state and the totals.
+    /// of the last three windows (predictor), the acceleration's carried state and the totals.
     /// Call between windows.
     pub fn export_state(&self) -> CouplingLoopState {
         CouplingLoopState {
             last: self.history.last().to_vec(),
             before: self.history.before().map(<[f64]>::to_vec),
+            before2: self.history.before2().map(<[f64]>::to_vec),
             acceleration: self.acceleration.as_ref().map(|a| a.export_state()),
             stats: self.stats,
         }
@@ -413,7 +417,11 @@ impl CouplingLoop {
     /// parameters and layout.
     pub fn import_state(&mut self, state: CouplingLoopState) -> Result<(), CouplingError> {
         let n = self.layout.len();
-        if state.last.len() != n || state.before.as_ref().is_some_and(|b| b.len() != n) {
+        if state.last.len() != n
+            || [&state.before, &state.before2]
+                .iter()
+                .any(|b| b.as_ref().is_some_and(|b| b.len() != n))
+        {
             return Err(CouplingError::Layout(format!(
                 "restart: saved interface data of {} values, the layout has {n}",
                 state.last.len()
@@ -428,7 +436,7 @@ impl CouplingLoop {
                 ));
             }
         }
-        self.history = History::from_parts(state.last, state.before);
+        self.history = History::from_parts(state.last, state.before, state.before2);
         self.stats = state.stats;
         Ok(())
     }

@@ -35,9 +35,18 @@ impl History {
         self.before.as_deref()
     }
 
+    /// x_{n−2}, once three windows are known.
+    pub fn before2(&self) -> Option<&[f64]> {
+        self.before2.as_deref()
+    }
+
     /// A history from its parts (restart).
-    pub fn from_parts(last: Vec<f64>, before: Option<Vec<f64>>) -> Self {
-        Self { last, before }
+    pub fn from_parts(last: Vec<f64>, before: Option<Vec<f64>>, before2: Option<Vec<f64>>) -> Self {
+        Self {
+            last,
+            before,
+            before2,
+        }
     }
 
     /// Records the value x_{n+1} a window ended with.
