@@ -4,8 +4,8 @@
 //! δr_i = −C Σ_j [1 + R (W_ij/W(Δx))ⁿ] ∇_iW_ij V_j,  C = CFL·Ma·(2h)²,
 //! written here as C = coefficient · Δt U_ref (2h)²/(2Δx), the form TrixiParticles found to
 //! scale correctly for any h/Δx (it equals Sun's CFL·Ma·(2h)² at h = 2Δx). The shift is clipped
-//! to `max_shift_over_dx` Δx. It is applied after each step to fluid particles away from the
-//! open boundaries; buffer particles are never shifted.
+//! to `max_shift_over_dx` Δx. It is applied after each step to fluid particles more than 2h
+//! downstream of the inlet and up to the outlet interface; buffer particles are never shifted.
 //!
 //! Optionally (`tangential_at_walls`) the shift is made tangential beside walls: its component along the wall normal
 //! n_i = −Σ_k V_k ∇_iW_ik (sum over dummy particles) is removed, as Sun et al. do at a free

@@ -495,6 +495,9 @@ impl<K: Kernel> FluidSolver<K> {
         let cells = &st.cells;
         let rho_in = &st.rho;
         let vel_in = &st.vel;
+        let (wall_cells, wall_pos, wall_vol, wall_vel) =
+            (&st.wall_cells, &st.wall_pos, &st.wall_vol, &st.wall_vel);
+        let inv_mass = 1.0 / self.mass;
         let updates: Vec<(usize, f64, [f64; 2])> = (0..pos.len())
             .into_par_iter()
             .with_min_len(1024)
@@ -527,12 +530,38 @@ impl<K: Kernel> FluidSolver<K> {
                     return Some((i, rho0, if inflow { vel_in[i] } else { [0.0; 2] }));
                 }
                 if inflow {
-                    Some((i, srho / sw, vel_in[i]))
-                } else {
-                    // unidirectional outflow: the wall-normal (y) velocity is not extrapolated,
-                    // so buffer particles keep their rows and never drift into the walls
-                    Some((i, rho0, [sv[0] / sw, 0.0]))
+                    return Some((i, srho / sw, vel_in[i]));
                 }
+                // No-slip walls in the outflow extrapolation: each dummy particle k within the
+                // support of the ghost g carries the mirrored velocity 2 v_k − u_g of the wall
+                // model (crate::dummy_walls), so u_g = Σ_f w u_f + Σ_k w_k (2 v_k − u_g) over
+                // Σ_f w + Σ_k w_k, i.e. u_g = (Σ_f w u_f + 2 Σ_k w_k v_k)/(Σ_f w + 2 Σ_k w_k).
+                // Exact for a linear profile at the wall; fluid alone (one-sided) overestimated
+                // the first row's speed by ~50 %, the buffer row next to the wall ran away from
+                // the fluid, and the corner particles were drawn onto the wall.
+                let (mut sk, mut skv) = (0.0, 0.0);
+                for r in wall_cells.ranges_at(ghost).as_slice() {
+                    for k in r.start as usize..r.end as usize {
+                        // like the fluid sum, only the part of the support upstream of the
+                        // outlet interface
+                        if wall_pos[k][0] >= ob.outlet_x {
+                            continue;
+                        }
+                        let d = [
+                            ghost[0] - wall_pos[k][0] - r.shift_x,
+                            ghost[1] - wall_pos[k][1],
+                        ];
+                        let r2 = d[0] * d[0] + d[1] * d[1];
+                        if r2 < support2 {
+                            let w = kernel.w(r2.sqrt()) * wall_vol[k] * inv_mass;
+                            sk += w;
+                            skv += w * wall_vel[k][0];
+                        }
+                    }
+                }
+                // unidirectional outflow: the wall-normal (y) velocity is not extrapolated,
+                // so buffer particles keep their rows and never drift into the walls
+                Some((i, rho0, [(sv[0] + 2.0 * skv) / (sw + 2.0 * sk), 0.0]))
             })
             .collect();
         // Outlet pressure from the outgoing characteristic of the bulk (plane-wave) mode:
@@ -800,8 +829,14 @@ impl<K: Kernel> FluidSolver<K> {
                         if kind[i] != ParticleKind::Fluid {
                             return;
                         }
+                        // Not within 2h of the inlet, where a shift upstream would delete the
+                        // particle as backflow and the inflow buffer is a lattice anyway. Up to
+                        // the outlet interface it is applied (the outflow buffer completes the
+                        // support): without it, the slow particles beside a wall drifted
+                        // unshifted through the last 2h for ~0.2 s and reached the wall surface
+                        // (FSI2, CFD3 blow-ups at the outlet corners).
                         if let Some(ob) = open
-                            && (x[0] < ob.inlet_x + margin || x[0] > ob.outlet_x - margin)
+                            && x[0] < ob.inlet_x + margin
                         {
                             return;
                         }
@@ -869,12 +904,12 @@ impl<K: Kernel> FluidSolver<K> {
                     // wall's pressure, and the surface is defined only to within Δx there
                     let tol = 0.5 * p.dx;
                     if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
-                        return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{}, {}])", x[1], conf.y.0, conf.y.1)));
+                        return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{:.5}, {:.5}])", x[1], conf.y.0, conf.y.1)));
                     }
                     if let Some((a, b)) = conf.x
                         && (x[0] < a - tol || x[0] > b + tol)
                     {
-                        return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a}, {b}])", x[0])));
+                        return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a:.5}, {b:.5}])", x[0])));
                     }
                     for o in &conf.obstacles {
                         let d = o.signed_distance(x);
