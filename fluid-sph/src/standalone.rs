@@ -209,6 +209,21 @@ fn run_inner(
     let mut impulse_t = 0.0;
     let (mut ts, mut drag, mut lift) = (Vec::new(), Vec::new(), Vec::new());
     let mut last_progress = Instant::now();
+    // `[run.steady]`: stop once drag/lift have settled (fsi-reference's steady monitor).
+    let mut steady = case.run.steady.as_ref().map(|st| {
+        fsi_reference::SteadyMonitor::new(
+            st.quantities
+                .iter()
+                .map(|q| q.column().to_owned())
+                .collect(),
+            fsi_reference::SteadyCriterion {
+                rel_tol: st.rel_tol,
+                span: st.span,
+                after: st.after,
+            },
+        )
+    });
+    let mut stopped = None;
     let progress_of = |s: &FluidSolver| -> Progress {
         Some((
             s.time(),
@@ -249,6 +264,18 @@ fn run_inner(
                 ts.push(t);
                 drag.push(f[0]);
                 lift.push(f[1]);
+                if let Some(m) = steady.as_mut() {
+                    let values: Vec<f64> = m
+                        .names()
+                        .iter()
+                        .map(|q| match q.as_str() {
+                            "drag" => f[0],
+                            "lift" => f[1],
+                            _ => f64::NAN, // point A: no elastic plate here
+                        })
+                        .collect();
+                    stopped = m.push(t, &values);
+                }
             }
             impulse = [0.0; 2];
             impulse_t = 0.0;
@@ -264,7 +291,7 @@ fn run_inner(
                 next_output += output_interval;
             }
         }
-        if t >= end_time - tol {
+        if t >= end_time - tol || stopped.is_some() {
             break;
         }
         // probes are taken at the first step that reaches their time (steps are not shortened
@@ -335,6 +362,20 @@ fn run_inner(
             }
         }
         summary.reference = (!section.is_empty()).then_some(section);
+    }
+    if let Some(v) = &stopped {
+        summary
+            .extra
+            .insert("stopped_early".to_string(), v.to_json());
+        say(
+            log,
+            opts,
+            &format!(
+                "steady at t = {} s: stopped before run.end_time = {end_time} s",
+                v.t
+            ),
+        )
+        .map_err(|e| (e.into(), progress_of(&solver)))?;
     }
     let st = solver.state();
     summary.extra.insert(
