@@ -314,6 +314,12 @@ fn print_outcome(outcome: &fsi_reference::ReportOutcome) {
         fsi_reference::report::comparison_table(&outcome.measurements)
     );
     println!("report: {}", outcome.report.display());
+    if let Some(p) = &outcome.pictures {
+        println!("pictures: {} in {:.2} s", p.files.len(), p.seconds);
+    }
+    if let Some(e) = &outcome.picture_error {
+        eprintln!("fsi: pictures not rendered: {e}");
+    }
 }
 
 fn participant(which: ParticipantCommand) -> Result<ExitCode> {

@@ -23,6 +23,9 @@
 //!   contract of DESIGN §9.
 //! * [`report`](mod@report): `fsi report RUN_DIR` ([`report::report`]): measure the probes, compare with
 //!   Featflow, update summary.json, write report.md and plots.
+//! * [`vtk_read`]: a reader for the project's own `.vtp`/`.vtu`/`.pvd` files.
+//! * [`pictures`]: vorticity of the fluid and σ11 of the plate at four phases of the last
+//!   u_y(A) period, as PNG (`pictures/vorticity_phase{0..3}.png`), from the run's snapshots.
 //! * [`plot`]: a small figure model rendered to SVG and PNG (tiny-skia, built-in bitmap font,
 //!   no system fonts), with line plots and scalar fields with a colour bar.
 
@@ -35,11 +38,13 @@ pub mod analysis;
 pub mod butterworth;
 pub mod data;
 pub mod force_filter;
+pub mod pictures;
 pub mod plot;
 pub mod report;
 pub mod rundir;
 pub mod summary;
 pub mod table;
+pub mod vtk_read;
 
 pub use analysis::{
     AnalysisError, PeriodOptions, PeriodStats, SignalKind, SteadyStats, TimeSeries,

@@ -15,6 +15,7 @@ use crate::analysis::{
 };
 use crate::data::{featflow_series, featflow_series_info};
 use crate::force_filter::{AppliedFilter, ForceFilterOptions, ReferenceSource, filter_force};
+use crate::pictures::{PHASE_NAMES, PictureParams, PicturesOutcome, render_pictures};
 use crate::plot::{Color, Figure, Line, LineStyle, PlotError};
 use crate::rundir::{
     CASE_FILE, PROBES_FILE, Probes, ProbesError, REPORT_FILE, RunDir, RunDirError, SUMMARY_FILE,
@@ -463,6 +464,10 @@ pub struct ReportOptions {
     pub plot_width: u32,
     /// Plot height [px].
     pub plot_height: u32,
+    /// Render the phase pictures when the run has snapshots (`vtk/fluid.pvd`). Default true.
+    pub pictures: bool,
+    /// Knobs of the pictures.
+    pub picture: PictureParams,
 }
 
 impl Default for ReportOptions {
@@ -471,6 +476,8 @@ impl Default for ReportOptions {
             measure: MeasureOptions::default(),
             plot_width: 960,
             plot_height: 540,
+            pictures: true,
+            picture: PictureParams::default(),
         }
     }
 }
@@ -488,6 +495,11 @@ pub struct ReportOutcome {
     pub report: PathBuf,
     /// The plot files written (SVG and PNG per quantity).
     pub plots: Vec<PathBuf>,
+    /// The phase pictures, when rendered.
+    pub pictures: Option<PicturesOutcome>,
+    /// Why the pictures were not rendered (missing or corrupt snapshot, no covered period …);
+    /// the rest of the report is written regardless.
+    pub picture_error: Option<String>,
 }
 
 /// `fsi report RUN_DIR` with default options: see [`report_with`].
@@ -607,8 +619,28 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
         plots.push(png);
     }
 
+    // Pictures: only where snapshots exist; a failure is reported, never fatal.
+    let (mut pictures, mut picture_error) = (None, None);
+    if opts.pictures && rd.vtk_dir().join("fluid.pvd").exists() {
+        match m.get(Quantity::UyA).and_then(|q| q.period.as_ref()) {
+            Some(p) => match render_pictures(rd.path(), &case, &p.cycles, &opts.picture) {
+                Ok(o) => pictures = Some(o),
+                Err(e) => picture_error = Some(e.to_string()),
+            },
+            None => {
+                picture_error =
+                    Some("no pictures: u_y(A) has no full period to take the phases from".into())
+            }
+        }
+    }
+
     // report.md.
-    let md = report_markdown(&m, &plot_names);
+    let mut md = report_markdown(&m, &plot_names);
+    md.push_str(&pictures_markdown(
+        rd.path(),
+        pictures.as_ref(),
+        picture_error.as_deref(),
+    ));
     let report_path = rd.file(REPORT_FILE);
     write_atomic(&report_path, md.as_bytes())?;
     Ok(ReportOutcome {
@@ -617,7 +649,53 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
         summary: summary_path,
         report: report_path,
         plots,
+        pictures,
+        picture_error,
     })
+}
+
+/// report.md's section on the phase pictures (empty when there are no snapshots).
+fn pictures_markdown(run_dir: &Path, p: Option<&PicturesOutcome>, error: Option<&str>) -> String {
+    let mut o = String::new();
+    if p.is_none() && error.is_none() {
+        return o;
+    }
+    let _ = writeln!(o, "## Pictures\n");
+    if let Some(e) = error {
+        let _ = writeln!(o, "Pictures not rendered: {e}\n");
+    }
+    if let Some(p) = p {
+        let _ = writeln!(
+            o,
+            "Vorticity of the fluid (particles interpolated on the pixel grid with the Wendland \
+             C2 kernel, Shepard-normalised; colour limits ±{} 1/s, the 99th percentile of |ω| \
+             rounded up) and σ11 (Cauchy stress) in the deformed plate (limits ±{} Pa, the 95th \
+             percentile of the nodal |σ11| rounded up) at the phases 0, 1/4, 1/2, 3/4 of the \
+             u_y(A) period {}–{} s, each from the nearest snapshot ({} pictures in {:.2} s):\n",
+            sig(p.limits.vorticity, 4, true),
+            sig(p.limits.sigma, 4, true),
+            sig(p.cycle.t_start, 6, true),
+            sig(p.cycle.t_end, 6, true),
+            p.files.len(),
+            p.seconds,
+        );
+        let _ = writeln!(o, "| phase | target t [s] | snapshot t [s] | picture |");
+        let _ = writeln!(o, "|---|---|---|---|");
+        for (k, (pick, f)) in p.picks.iter().zip(&p.files).enumerate() {
+            let rel = f.strip_prefix(run_dir).unwrap_or(f).display().to_string();
+            let _ = writeln!(
+                o,
+                "| {} | {:.4} | {:.4} | [{rel}]({rel}) |",
+                PHASE_NAMES[k], pick.target_t, pick.t
+            );
+        }
+        o.push('\n');
+        for (k, f) in p.files.iter().enumerate() {
+            let rel = f.strip_prefix(run_dir).unwrap_or(f).display().to_string();
+            let _ = writeln!(o, "![phase {}]({rel})\n", PHASE_NAMES[k]);
+        }
+    }
+    o
 }
 
 fn file_name(p: &Path) -> String {

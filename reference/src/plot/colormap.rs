@@ -12,6 +12,10 @@ pub enum Colormap {
     /// visualization", ISVC 2009, 5 anchors). For signed fields (vorticity, σ11); its default
     /// range is symmetric about 0.
     CoolWarm,
+    /// Diverging purple–white–orange (ColorBrewer "PuOr", C. A. Brewer, M. Harrower,
+    /// colorbrewer2.org, 2003; 5 anchors, purple for negative): a second signed field beside
+    /// [`Colormap::CoolWarm`] (σ11 of the plate next to the vorticity of the fluid).
+    PurpleOrange,
     /// Grey ramp from black to white.
     Grey,
 }
@@ -30,6 +34,14 @@ const VIRIDIS: [(u8, u8, u8); 11] = [
     (253, 231, 37),
 ];
 
+const PURPLE_ORANGE: [(u8, u8, u8); 5] = [
+    (94, 60, 153),
+    (178, 171, 210),
+    (247, 247, 247),
+    (253, 184, 99),
+    (230, 97, 1),
+];
+
 const COOLWARM: [(u8, u8, u8); 5] = [
     (59, 76, 192),
     (141, 176, 254),
@@ -41,7 +53,7 @@ const COOLWARM: [(u8, u8, u8); 5] = [
 impl Colormap {
     /// True for diverging maps (default range symmetric about zero).
     pub fn is_diverging(self) -> bool {
-        matches!(self, Colormap::CoolWarm)
+        matches!(self, Colormap::CoolWarm | Colormap::PurpleOrange)
     }
 
     /// The colour of s ∈ [0, 1] (clamped; NaN maps to 0).
@@ -50,6 +62,7 @@ impl Colormap {
         let anchors: &[(u8, u8, u8)] = match self {
             Colormap::Viridis => &VIRIDIS,
             Colormap::CoolWarm => &COOLWARM,
+            Colormap::PurpleOrange => &PURPLE_ORANGE,
             Colormap::Grey => &[(0, 0, 0), (255, 255, 255)],
         };
         let x = s * (anchors.len() - 1) as f64;

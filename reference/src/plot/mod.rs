@@ -23,7 +23,7 @@
 
 pub mod colormap;
 pub mod font;
-mod png;
+pub(crate) mod png;
 mod svg;
 
 pub use colormap::Colormap;
@@ -389,7 +389,7 @@ pub(crate) struct Scene {
 }
 
 /// Tick positions of a "nice" step (1, 2, 2.5 or 5 × 10ᵏ) with about `target` ticks in [lo, hi].
-fn ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
+pub(crate) fn ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     let span = hi - lo;
     let raw = span / target.max(1) as f64;
     let mag = 10f64.powf(raw.log10().floor());
@@ -418,7 +418,7 @@ fn ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
 
 /// Tick labels with as many decimals as the step needs; exponent form for very small or
 /// large magnitudes.
-fn tick_labels(values: &[f64], step: f64) -> Vec<String> {
+pub(crate) fn tick_labels(values: &[f64], step: f64) -> Vec<String> {
     let big = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if big >= 1e5 || (big > 0.0 && big < 1e-3) {
         let e = big.log10().floor() as i32;

@@ -123,7 +123,7 @@ pub(crate) fn render(scene: &Scene) -> Result<Pixmap, PlotError> {
 
 /// Draws `text` with the bitmap font: one `scale`×`scale` square per ink cell.
 #[allow(clippy::too_many_arguments)]
-fn draw_text(
+pub(crate) fn draw_text(
     pm: &mut Pixmap,
     x: f32,
     y: f32,
