@@ -8,8 +8,8 @@
 //! frequency of the same run (the plate's oscillation, measured on the unfiltered displacement,
 //! which carries no acoustic noise); without a measured u_y(A) frequency, the Featflow u_y(A)
 //! frequency of the case, then the Featflow lift frequency (CFD3). With the default factor 10
-//! and order 4 the forward–backward gain 1/(1 + (f/f_c)^8) is 1 − 10⁻⁸ at f_ref, 1 − 3·10⁻⁵ at
-//! the drag's 2 f_ref, 0.995 at 5 f_ref and 0.946 at 7 f_ref, and below 2·10⁻³ beyond 2.2 f_c.
+//! and order 4 the forward–backward gain 1/(1 + (f/f_c)^8) is 1 − 10⁻⁸ at f_ref, 1 − 2.6·10⁻⁶ at
+//! the drag's 2 f_ref, 0.996 at 5 f_ref and 0.946 at 7 f_ref, and below 2·10⁻³ beyond 2.2 f_c.
 //! The same rule is applied to every periodic run; the raw probes stay in probes.csv and their
 //! unfiltered analysis is reported next to the filtered one. Steady runs are measured by a
 //! trailing time average, which already removes the noise: no filter there.
