@@ -621,15 +621,15 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
 
     // Pictures: only where snapshots exist; a failure is reported, never fatal.
     let (mut pictures, mut picture_error) = (None, None);
-    if opts.pictures && rd.vtk_dir().join("fluid.pvd").exists() {
-        match m.get(Quantity::UyA).and_then(|q| q.period.as_ref()) {
+    let uy = m.get(Quantity::UyA);
+    if opts.pictures && uy.is_some() && rd.vtk_dir().join("fluid.pvd").exists() {
+        match uy.and_then(|q| q.period.as_ref()) {
             Some(p) => match render_pictures(rd.path(), &case, &p.cycles, &opts.picture) {
                 Ok(o) => pictures = Some(o),
                 Err(e) => picture_error = Some(e.to_string()),
             },
             None => {
-                picture_error =
-                    Some("no pictures: u_y(A) has no full period to take the phases from".into())
+                picture_error = Some("u_y(A) has no full period to take the phases from".into())
             }
         }
     }
