@@ -442,8 +442,9 @@ fn couple(
 /// summary.json's `timing` [s]: `fluid_busy_s`, `solid_busy_s`: the participants' handler
 /// times in the window loop; `transport_s`: the rest of the loop's wall time `loop_s`, i.e.
 /// transport and wake-ups plus the coupler's own work per window (acceleration, CSV lines): an
-/// upper bound of the transport cost (the solid's handlers of the commands sent to both at once
-/// overlap the fluid's and are counted once); `coupler_s`: the time outside the loop
+/// upper bound of the transport cost, except that the solid's handlers of the commands sent to
+/// both at once (Restore, Accept, Write) overlap the fluid's and are subtracted too, which can
+/// only lower it by that (small) handler time; `coupler_s`: the time outside the loop
 /// (start-up: processes, solver set-up, `Setup`; `Finish`); `calls`: requests in the loop.
 fn timing_json(
     at_start: [LinkTiming; 2],
