@@ -13,7 +13,7 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use fsi_cases::{Case, Predictor as CasePredictor, Scheme as CaseScheme};
-use fsi_reference::summary::{CouplingSummary, FluidSummary, SolidSummary};
+use fsi_reference::summary::{CouplingSummary, FluidSummary};
 use fsi_reference::{ProbeRow, RunDir, RunStatus, Summary};
 
 use crate::acceleration::{
@@ -21,7 +21,7 @@ use crate::acceleration::{
     InterfaceLayout, Predictor, RemotePair, Scheme, Window,
 };
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
-use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT, SOLID};
+use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT};
 use crate::protocol::Command;
 use crate::transport::ipc::{
     COUPLER_PID_ENV, IpcCoupler, IpcSettings, RUN_ID_ENV, RunId, cleanup_stale_runs,
@@ -152,12 +152,14 @@ pub fn run_coupled(
         log.from("fsi", &format!("stale shared memory not cleaned: {e}"))?;
     }
     let run = RunId::generate();
-    let mut coupler = IpcCoupler::new(&run, &[FLUID, SOLID], settings).map_err(|source| {
-        FsiRunError::Transport {
-            stage: "creating the coupler's iceoryx2 node",
-            source,
-        }
-    })?;
+    let solid = Participant::solid_of(case);
+    let mut coupler =
+        IpcCoupler::new(&run, &[FLUID, solid.name()], settings).map_err(|source| {
+            FsiRunError::Transport {
+                stage: "creating the coupler's iceoryx2 node",
+                source,
+            }
+        })?;
 
     let case_file = run_dir.file("case.toml").display().to_string();
     let out = run_dir.path().display().to_string();
@@ -170,7 +172,7 @@ pub fn run_coupled(
         (COUPLER_PID_ENV, std::process::id().to_string()),
     ];
     let processes = Rc::new(RefCell::new(Vec::new()));
-    for p in [Participant::FluidSph, Participant::SolidFem] {
+    for p in [Participant::FluidSph, solid] {
         let proc = ParticipantProcess::spawn(p, &args, &envs, opts.threads)?;
         log.from(
             "fsi",
@@ -263,13 +265,14 @@ fn couple(
         .wait_for_participants()
         .map_err(transport("waiting for the participants to connect"))?;
     let mut link = CouplerLink::new(coupler, case.hash(), ReplyTimeouts::default());
+    let solid = Participant::solid_of(case);
 
     // Setup: the fluid's plate particles become the solid's interface points.
     let mut points = Vec::new();
     link.call(FLUID, &Command::Setup, &[], &mut points)
         .map_err(transport("setup of the fluid"))?;
     let mut solid_setup = Vec::new();
-    link.call(SOLID, &Command::Setup, &points, &mut solid_setup)
+    link.call(solid.name(), &Command::Setup, &points, &mut solid_setup)
         .map_err(transport("setup of the solid"))?;
     let n = points.len() / 2;
     let dofs = solid_setup.first().copied().unwrap_or(0.0) as u64;
@@ -301,7 +304,7 @@ fn couple(
         .map_err(|e| Box::new((e.into(), None)))?;
     // The fluid's Accept reply carries [drag, lift, steps], the solid's [u_x(A), u_y(A), Newton
     // iterations] (participants module docs).
-    let mut pair = RemotePair::new(link, FLUID, SOLID);
+    let mut pair = RemotePair::new(link, FLUID, solid.name());
 
     let mut probes = run_dir
         .probe_writer(&[])
@@ -403,7 +406,7 @@ fn couple(
         ))
     })?;
     let fluid_timing = pair.link.timing(FLUID);
-    let solid_timing = pair.link.timing(SOLID);
+    let solid_timing = pair.link.timing(solid.name());
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
     summary.sim_time_s = end_time;
     summary.threads = opts
@@ -414,10 +417,7 @@ fn couple(
         dx: case.fluid.as_ref().map_or(0.0, |fl| fl.dx),
         steps: f.get(1).copied().unwrap_or(fluid_steps as f64) as u64,
     });
-    summary.solid = Some(SolidSummary {
-        dofs: Some(s.first().copied().unwrap_or(dofs as f64) as u64),
-        particles: None,
-    });
+    summary.solid = Some(solid.solid_summary(s.first().copied().unwrap_or(dofs as f64) as u64));
     summary.coupling = Some(coupling_summary(case, &scheme));
     let wall = start.elapsed().as_secs_f64();
     let timing = serde_json::json!({

@@ -1,7 +1,7 @@
 //! Launching participants as separate processes.
 //!
 //! The `fsi` binary carries every participant's entry point as a hidden subcommand
-//! (`fsi participant solid-fem …`, `fsi participant fluid-sph …`), and the launcher starts them
+//! (`fsi participant solid-fem …`, `fsi participant solid-sph …`, `fsi participant fluid-sph …`), and the launcher starts them
 //! by re-executing its own executable. That guarantees that the participant binaries always
 //! exist and match the coupler's protocol version, whatever `cargo run` built. The standalone
 //! binaries `solid-fem` and `fluid-sph` call the same library entry points.
@@ -24,6 +24,8 @@ pub enum Participant {
     SolidFem,
     /// The δ+-SPH fluid (`fluid-sph`).
     FluidSph,
+    /// The total-Lagrangian SPH plate (`solid-sph`).
+    SolidSph,
 }
 
 impl Participant {
@@ -32,6 +34,26 @@ impl Participant {
         match self {
             Participant::SolidFem => "solid-fem",
             Participant::FluidSph => "fluid-sph",
+            Participant::SolidSph => "solid-sph",
+        }
+    }
+
+    /// The solid of `case`: [`Participant::SolidSph`] for `solid.model = "sph"`, else the FEM
+    /// plate.
+    pub fn solid_of(case: &fsi_cases::Case) -> Self {
+        match case.solid.as_ref().map(|s| s.model) {
+            Some(fsi_cases::SolidModel::Sph) => Participant::SolidSph,
+            _ => Participant::SolidFem,
+        }
+    }
+
+    /// The `summary.json` `solid` entry for the size a solid reports at `Setup`/`Finish`
+    /// (dofs for the FEM plate, particles for the SPH plate).
+    pub fn solid_summary(self, size: u64) -> fsi_reference::summary::SolidSummary {
+        let sph = self == Participant::SolidSph;
+        fsi_reference::summary::SolidSummary {
+            dofs: (!sph).then_some(size),
+            particles: sph.then_some(size),
         }
     }
 }

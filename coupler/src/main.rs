@@ -93,6 +93,8 @@ enum BenchCommand {
 enum ParticipantCommand {
     /// The FEM plate, standalone in the given run directory.
     SolidFem(ParticipantArgs),
+    /// The total-Lagrangian SPH plate, standalone in the given run directory.
+    SolidSph(ParticipantArgs),
     /// The SPH fluid, standalone in the given run directory.
     FluidSph(ParticipantArgs),
 }
@@ -195,7 +197,7 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         .unwrap_or_else(|| default_run_dir(&case.name));
 
     let participants: Vec<Participant> = match (scene.fluid, scene.solid) {
-        (false, true) => vec![Participant::SolidFem],
+        (false, true) => vec![Participant::solid_of(&case)],
         (true, false) => vec![Participant::FluidSph],
         (true, true) => Vec::new(),
         (false, false) => bail!(
@@ -211,7 +213,10 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         .with_context(|| format!("cannot write the case into {}", out.display()))?;
     let resolved = run_dir.path().join("case.toml");
     let started = if participants.is_empty() {
-        "fluid-sph + solid-fem + coupler".to_string()
+        format!(
+            "fluid-sph + {} + coupler",
+            Participant::solid_of(&case).name()
+        )
     } else {
         participants
             .iter()
@@ -321,6 +326,7 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
     use fsi_coupler::transport::ipc::{IpcParticipant, IpcSettings};
     let (name, a) = match &which {
         ParticipantCommand::SolidFem(a) => (participants::SOLID, a),
+        ParticipantCommand::SolidSph(a) => (participants::SOLID_SPH, a),
         ParticipantCommand::FluidSph(a) => (participants::FLUID, a),
     };
     let case = load_case(&a.case, &[])?;
@@ -335,6 +341,9 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
         let end = match which {
             ParticipantCommand::SolidFem(_) => {
                 participants::solid::serve(&case, &a.out, transport)?
+            }
+            ParticipantCommand::SolidSph(_) => {
+                participants::solid_sph::serve(&case, &a.out, transport)?
             }
             ParticipantCommand::FluidSph(_) => {
                 participants::fluid::serve(&case, &a.out, threads, transport)?
@@ -351,6 +360,10 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
         ParticipantCommand::SolidFem(_) => {
             solid_fem::standalone::run(&case, &run_dir, &Default::default())
                 .with_context(|| format!("solid-fem failed on {}", a.case.display()))?;
+        }
+        ParticipantCommand::SolidSph(_) => {
+            fluid_sph::total_lagrangian::standalone::run(&case, &run_dir, &Default::default())
+                .with_context(|| format!("solid-sph failed on {}", a.case.display()))?;
         }
         ParticipantCommand::FluidSph(_) => {
             fluid_sph::standalone::run(&case, &run_dir, &Default::default())

@@ -1,5 +1,6 @@
-//! The participant side of a coupled run: the FEM plate and the SPH fluid as servers of the
-//! coupling protocol, each in its own process (`fsi participant solid-fem|fluid-sph --serve`).
+//! The participant side of a coupled run: the FEM plate (or the SPH plate) and the SPH fluid as
+//! servers of the coupling protocol, each in its own process
+//! (`fsi participant solid-fem|solid-sph|fluid-sph --serve`).
 //!
 //! Payload conventions of the FSI protocol (all flat `f64` slices, n interface points):
 //!
@@ -14,9 +15,15 @@
 //!
 //! Both keep the state at the start of the window (taken at its first `Advance`) so that
 //! `Restore` makes the next `Advance` start from the same state, bit for bit.
+//!
+//! The SPH plate (`solid-sph`, [`solid_sph`]) answers with the same payloads
+//! ([`solid_server`]): its particle count where the FEM plate gives `[dofs]`, its explicit
+//! sub-steps of the window where the FEM plate gives Newton iterations, a `.vtp` snapshot.
 
 pub mod fluid;
 pub mod solid;
+pub mod solid_server;
+pub mod solid_sph;
 
 use crate::transport::HandlerError;
 
@@ -24,6 +31,8 @@ use crate::transport::HandlerError;
 pub const FLUID: &str = "fluid-sph";
 /// See [`FLUID`].
 pub const SOLID: &str = "solid-fem";
+/// The total-Lagrangian SPH plate, in place of [`SOLID`] (`--solid sph`, `solid.model = "sph"`).
+pub const SOLID_SPH: &str = "solid-sph";
 
 /// Values per interface point in the interface vector (u_x, u_y, v_x, v_y).
 pub const INTERFACE_VALUES_PER_POINT: usize = 4;

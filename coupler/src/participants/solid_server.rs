@@ -1,0 +1,326 @@
+//! The solid side of the coupling protocol, generic over the plate model: any
+//! [`SolidParticipant`] that also says its size, its point A, the work of its last advance and
+//! how to write a snapshot ([`ServedSolid`]) is served with the payloads of the
+//! [participants table](super): `Setup` points → `[size]`, `Advance` forces → `[u, v]`,
+//! `Accept` → `[u_x(A), u_y(A), work]`, `Finish` → `[size]`. The coupler cannot tell two such
+//! solids apart except by their transport name and what `size` and `work` count.
+//!
+//! Implemented for the FEM plate ([`FemSolid`]: size = free dofs, work = Newton iterations)
+//! and the total-Lagrangian SPH plate ([`TlsphSolid`]: size = particles, work = explicit
+//! sub-steps).
+
+use std::path::Path;
+
+use fluid_sph::total_lagrangian::TlsphSolid;
+use fluid_sph::total_lagrangian::vtk_output::VtpSeries;
+use solid_fem::coupling::{FemSolid, InterfaceKinematics, SolidParticipant};
+use solid_fem::vtk::VtkSeries;
+
+use super::{push_pairs, to_pairs};
+use crate::protocol::Command;
+use crate::transport::{
+    HandlerError, ParticipantServer, ParticipantTransport, ServeEnd, TransportError,
+};
+
+/// What the protocol server needs of a solid beyond the [`SolidParticipant`] contract.
+pub trait ServedSolid: SolidParticipant {
+    /// The ParaView series the `Write` command appends to.
+    type Snapshots;
+
+    /// The size reported at `Setup` and `Finish` (FEM: free dofs; SPH: particles).
+    fn size(&self) -> usize;
+
+    /// Displacement of point A (tip, mid-thickness) [m].
+    fn point_a(&self) -> [f64; 2];
+
+    /// Work of the last `advance` (FEM: Newton iterations; SPH: explicit sub-steps).
+    fn work_of_last_advance(&self) -> usize;
+
+    /// A snapshot series named `plate` in `vtk_dir`.
+    fn snapshots(&self, vtk_dir: &Path) -> Self::Snapshots;
+
+    /// Appends the current state to `series`.
+    fn write_snapshot(&self, series: &mut Self::Snapshots) -> Result<(), String>;
+}
+
+impl ServedSolid for FemSolid {
+    type Snapshots = VtkSeries;
+
+    fn size(&self) -> usize {
+        self.integrator().model().n_free()
+    }
+
+    fn point_a(&self) -> [f64; 2] {
+        let integ = self.integrator();
+        integ.model().point_a(&integ.state().u)
+    }
+
+    fn work_of_last_advance(&self) -> usize {
+        self.last_report().newton_iterations
+    }
+
+    fn snapshots(&self, vtk_dir: &Path) -> VtkSeries {
+        VtkSeries::new(vtk_dir, "plate")
+    }
+
+    fn write_snapshot(&self, series: &mut VtkSeries) -> Result<(), String> {
+        let integ = self.integrator();
+        let st = integ.state();
+        series
+            .write(integ.model(), st.t, &st.u, &st.v)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+}
+
+impl ServedSolid for TlsphSolid {
+    type Snapshots = VtpSeries;
+
+    fn size(&self) -> usize {
+        self.plate().n_particles()
+    }
+
+    fn point_a(&self) -> [f64; 2] {
+        TlsphSolid::point_a(self)
+    }
+
+    fn work_of_last_advance(&self) -> usize {
+        self.last_report().substeps
+    }
+
+    fn snapshots(&self, vtk_dir: &Path) -> VtpSeries {
+        VtpSeries::new(vtk_dir, "plate")
+    }
+
+    fn write_snapshot(&self, series: &mut VtpSeries) -> Result<(), String> {
+        series
+            .write(self.plate(), self.state())
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// A solid's coupling state between commands.
+pub struct SolidServer<S: ServedSolid> {
+    solid: S,
+    /// The window being iterated and the state at its start (taken at its first `Advance`).
+    window_start: Option<(u64, S::Checkpoint)>,
+    kinematics: InterfaceKinematics,
+    snapshots: Option<S::Snapshots>,
+    /// Work summed over the sub-iterations of the current window.
+    work_in_window: usize,
+}
+
+impl<S: ServedSolid> SolidServer<S> {
+    /// Serves `solid`, writing snapshots into `vtk_dir` (none if `None`).
+    pub fn new(solid: S, vtk_dir: Option<&Path>) -> Self {
+        let snapshots = vtk_dir.map(|d| solid.snapshots(d));
+        Self {
+            solid,
+            window_start: None,
+            kinematics: InterfaceKinematics::default(),
+            snapshots,
+            work_in_window: 0,
+        }
+    }
+
+    /// The solid.
+    pub fn solid(&self) -> &S {
+        &self.solid
+    }
+
+    /// Handles one command (the payloads of the participants table).
+    pub fn handle(
+        &mut self,
+        cmd: &Command,
+        input: &[f64],
+        output: &mut Vec<f64>,
+    ) -> Result<(), HandlerError> {
+        let fail = |e: S::Error| HandlerError::solver(e.to_string());
+        match *cmd {
+            Command::Setup => {
+                let points = to_pairs(input)?;
+                self.solid.setup(&points).map_err(fail)?;
+                output.push(self.solid.size() as f64);
+            }
+            Command::Advance { window, dt, t, .. } => {
+                match &self.window_start {
+                    Some((w, _)) if *w == window => {}
+                    _ => {
+                        let now = self.solid.time();
+                        if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
+                            return Err(HandlerError::solver(format!(
+                                "window {window} starts at t = {t} s but the plate is at {now} s"
+                            )));
+                        }
+                        self.window_start = Some((window, self.solid.checkpoint()));
+                        self.work_in_window = 0;
+                    }
+                }
+                let forces = to_pairs(input)?;
+                self.solid.advance(dt, &forces).map_err(fail)?;
+                self.work_in_window += self.solid.work_of_last_advance();
+                self.solid
+                    .interface_kinematics(&mut self.kinematics)
+                    .map_err(fail)?;
+                push_pairs(&self.kinematics.displacement, output);
+                push_pairs(&self.kinematics.velocity, output);
+            }
+            Command::Restore { window } => match &self.window_start {
+                Some((w, cp)) if *w == window => self.solid.restore(cp),
+                _ => {
+                    return Err(HandlerError::solver(format!(
+                        "restore of window {window}, which was never advanced"
+                    )));
+                }
+            },
+            Command::Accept { .. } => {
+                self.window_start = None;
+                let a = self.solid.point_a();
+                output.extend_from_slice(&[a[0], a[1], self.work_in_window as f64]);
+            }
+            Command::Write { .. } => {
+                if let Some(series) = self.snapshots.as_mut() {
+                    self.solid
+                        .write_snapshot(series)
+                        .map_err(HandlerError::solver)?;
+                }
+            }
+            Command::Finish => output.push(self.solid.size() as f64),
+        }
+        Ok(())
+    }
+}
+
+/// Serves `solid` over `transport` (checking the coupler's case hash `case_hash`) until the
+/// coupler sends `Finish`.
+pub fn serve_solid<S: ServedSolid, T: ParticipantTransport>(
+    solid: S,
+    case_hash: u64,
+    vtk_dir: Option<&Path>,
+    transport: T,
+) -> Result<ServeEnd, TransportError> {
+    let mut server = SolidServer::new(solid, vtk_dir);
+    let mut ps = ParticipantServer::new(transport, case_hash);
+    ps.serve(|cmd, input, output| server.handle(cmd, input, output))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fluid_sph::total_lagrangian::SphSolidParams;
+    use fsi_cases::{Case, bundled_case_path};
+    use solid_fem::params::FemParams;
+
+    fn csm3() -> Case {
+        Case::load(&bundled_case_path("csm3"), &[]).unwrap()
+    }
+
+    /// Interface points in material coordinates: the fluid's plate particles at Δx = 0.01 m
+    /// (cell centres `(i + ½) Δx` over the plate, two rows).
+    fn points() -> Vec<f64> {
+        let mut p = Vec::new();
+        for i in 0..35 {
+            for y in [0.195, 0.205] {
+                p.extend([0.255 + 0.01 * i as f64, y]);
+            }
+        }
+        p
+    }
+
+    fn advance(window: u64, t: f64, dt: f64) -> Command {
+        Command::Advance {
+            window,
+            t,
+            dt,
+            iteration: 0,
+        }
+    }
+
+    /// The protocol seen from the coupler, identical for both solids: payload sizes,
+    /// restore makes a repeated advance bit-identical, errors for a window that starts at the
+    /// wrong time or a restore of a window never advanced. Returns u_y(A) after `windows`
+    /// windows of `dt` under gravity alone and the work reported by the first Accept.
+    fn exercise<S: ServedSolid>(solid: S, windows: u64, dt: f64) -> (f64, f64) {
+        let mut server = SolidServer::new(solid, None);
+        let pts = points();
+        let n = pts.len() / 2;
+        let mut out = Vec::new();
+        server.handle(&Command::Setup, &pts, &mut out).unwrap();
+        assert_eq!(out, vec![server.solid().size() as f64]);
+        let zero = vec![0.0; 2 * n];
+        let push: Vec<f64> = (0..2 * n).map(|k| (k % 2) as f64 * 1e-3).collect();
+        let mut first = Vec::new();
+        server
+            .handle(&advance(0, 0.0, dt), &zero, &mut first)
+            .unwrap();
+        assert_eq!(first.len(), 4 * n);
+        server
+            .handle(&Command::Restore { window: 0 }, &[], &mut out)
+            .unwrap();
+        let mut pushed = Vec::new();
+        server
+            .handle(&advance(0, 0.0, dt), &push, &mut pushed)
+            .unwrap();
+        assert_ne!(first, pushed, "the point forces must act");
+        server
+            .handle(&Command::Restore { window: 0 }, &[], &mut out)
+            .unwrap();
+        let mut again = Vec::new();
+        server
+            .handle(&advance(0, 0.0, dt), &zero, &mut again)
+            .unwrap();
+        assert_eq!(first, again, "restore + the same forces is bit-identical");
+        let mut accepted = Vec::new();
+        server
+            .handle(&Command::Accept { window: 0 }, &[], &mut accepted)
+            .unwrap();
+        assert_eq!(accepted.len(), 3);
+        let work = accepted[2];
+        let err = server
+            .handle(&advance(1, 2.0 * dt, dt), &zero, &mut out)
+            .unwrap_err();
+        assert!(format!("{err:?}").contains("starts at"), "{err:?}");
+        let err = server
+            .handle(&Command::Restore { window: 7 }, &[], &mut out)
+            .unwrap_err();
+        assert!(format!("{err:?}").contains("never advanced"), "{err:?}");
+        for w in 1..windows {
+            out.clear();
+            server
+                .handle(&advance(w, w as f64 * dt, dt), &zero, &mut out)
+                .unwrap();
+            accepted.clear();
+            server
+                .handle(&Command::Accept { window: w }, &[], &mut accepted)
+                .unwrap();
+        }
+        out.clear();
+        server.handle(&Command::Finish, &[], &mut out).unwrap();
+        assert_eq!(out, vec![server.solid().size() as f64]);
+        (accepted[1], work)
+    }
+
+    /// Both plates behind the same server: CSM3 from rest for 0.1 s (20 windows of 5 ms),
+    /// u_y(A) of the SPH plate within 3 % of the FEM plate's (the free fall of the tip,
+    /// −½ g t² = −10 mm, plus the first bending; CSM3 tests in fluid-sph and solid-fem check
+    /// the full oscillation).
+    #[test]
+    fn fem_and_sph_plates_serve_the_same_protocol() {
+        let case = csm3();
+        let fem = FemSolid::new(&FemParams::from_case(&case).unwrap()).unwrap();
+        let sph = TlsphSolid::new(&SphSolidParams::from_case(&case).unwrap()).unwrap();
+        let sub_steps = (5e-3 / sph.plate().max_time_step()).ceil();
+        let (uy_fem, newton) = exercise(fem, 20, 5e-3);
+        let (uy_sph, work) = exercise(sph, 20, 5e-3);
+        assert!(
+            newton >= 3.0,
+            "three advances of window 0: {newton} Newton iterations"
+        );
+        assert_eq!(work, 3.0 * sub_steps, "three advances of window 0");
+        assert!(uy_fem < -5e-3, "u_y(A) = {uy_fem}");
+        assert!(
+            (uy_sph / uy_fem - 1.0).abs() < 0.03,
+            "u_y(A): SPH {uy_sph}, FEM {uy_fem}"
+        );
+    }
+}
