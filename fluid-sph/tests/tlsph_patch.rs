@@ -231,3 +231,51 @@ fn lattice_geometry() {
     even.discretisation.surface_volumes = SurfaceVolumes::Trapezoidal;
     assert!(TlsphPlate::new(&even).is_ok());
 }
+
+/// Ganzenmüller's penalty compares `x_ab` with `½(F_a + F_b) X_ab`, which is exact for every
+/// quadratic displacement field when `F` is. With the quadratic gradient correction a pure
+/// bending field (plus a quadratic stretch) therefore draws no hourglass force at all, at any
+/// amplitude (measured 4e-17 of the largest internal force); with the Bonet–Lok correction
+/// (exact for linear fields only) the same field does (measured 2e-5 at α = 0.1).
+#[test]
+fn hourglass_penalty_vanishes_on_quadratic_fields_with_the_quadratic_correction() {
+    let hourglass_part = |gradient: GradientCorrection| {
+        let forces = |alpha: f64| {
+            let mut p = SphSolidParams::csm3();
+            p.discretisation.gradient = gradient;
+            p.hourglass.alpha = alpha;
+            let plate = TlsphPlate::new(&p).unwrap();
+            let kappa = 2.0;
+            let u: Vec<[f64; 2]> = plate
+                .reference_positions()
+                .iter()
+                .map(|q| {
+                    let (x, y) = (q[0] - 0.25, q[1] - 0.2);
+                    [
+                        -kappa * x * y + 0.3 * x * x,
+                        0.5 * kappa * (x * x + 0.4 * y * y),
+                    ]
+                })
+                .collect();
+            let mut ws = plate.workspace();
+            let mut f = vec![[0.0; 2]; plate.n_particles()];
+            plate.internal_forces(&u, &mut ws, &mut f);
+            f
+        };
+        let (with, without) = (forces(0.1), forces(0.0));
+        let scale = without.iter().map(|f| f[0].hypot(f[1])).fold(0.0, f64::max);
+        let hg = with
+            .iter()
+            .zip(&without)
+            .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+            .fold(0.0, f64::max);
+        hg / scale
+    };
+    let quadratic = hourglass_part(GradientCorrection::QuadraticLeastSquares);
+    let bonet_lok = hourglass_part(GradientCorrection::BonetLok);
+    assert!(
+        quadratic < 1e-9,
+        "quadratic correction: |f_HG| / |f| = {quadratic:e}"
+    );
+    assert!(bonet_lok > 1e-6, "Bonet–Lok: |f_HG| / |f| = {bonet_lok:e}");
+}

@@ -14,9 +14,14 @@
 //! ```
 //!
 //! (`X_ab = X_a − X_b`, `x_ab = x_a − x_b`; a pair closer than predicted, δ > 0, is pushed
-//! apart.) The pair force is antisymmetric (momentum is conserved) and vanishes for every
-//! affine motion, so patch tests and rigid motions are untouched; it does act on bending, which
-//! is why α is kept small (measured in `docs/tlsph.md`).
+//! apart.) The pair force is antisymmetric (momentum is conserved) and vanishes whenever
+//! `x_ab = ½(F_a + F_b) X_ab`, which holds exactly for every **quadratic** displacement field
+//! when `F` is exact for it. With the default quadratic gradient correction
+//! ([`super::quadratic_gradient_correction`]) the penalty therefore leaves rigid motions,
+//! uniform strain and pure bending untouched (tested in `tests/tlsph_patch.rs`) and acts only
+//! on the part of the motion that is not locally quadratic, the particle-scale zigzag; with
+//! the Bonet–Lok correction it also acts (weakly) on bending. Its effect on the CSM numbers is
+//! measured in `fluid-sph/docs/tlsph.md`.
 
 use super::kernel_correction::CorrectedNeighbourhoods;
 use super::tensor2::Mat2;

@@ -17,7 +17,7 @@
 //! The internal force is the exact gradient of the discrete energy, so it is antisymmetric per
 //! pair (momentum) and conservative (energy). Three choices make 5 particles across accurate
 //! (each measured in `fluid-sph/docs/tlsph.md`): the **quadratic** gradient correction (the
-//! Bonet–Lok one under-estimates the surface strain of bending by ~25 %), **Simpson** volumes
+//! Bonet–Lok one under-estimates the surface strain of bending by 30 %), **Simpson** volumes
 //! through the thickness (exact bending energy of the lattice) and the clamp **on the arc**
 //! (particles straddling the clamp inside the disc make the root ~8 % too soft).
 //!

@@ -15,8 +15,9 @@
 //! so the gradient is exact for every **quadratic** φ, at surfaces and corners too. The
 //! Bonet–Lok correction ([`super::kernel_correction`]) is exact only for linear φ: in a thin
 //! plate the bilinear part `x y` of a bending field is then under-estimated on the one-sided
-//! neighbourhoods of the surface rows, by 22–27 % at 5 particles across (h = 1.3–1.5 Δx), which
-//! makes the plate 20–30 % too soft in bending (measured in `docs/tlsph.md`). Both corrections give the
+//! neighbourhoods of the surface rows, at 5 particles across by 30 % (h = 1.3 Δx) to 35 %
+//! (h = 1.5 Δx), which makes the lattice's bending energy 29–30 % too low (the
+//! `tlsph_bending` example, `fluid-sph/docs/tlsph.md`). Both corrections give the
 //! gradient in the form `Σ_b V_b (φ_b − φ_a) G_ab`, so the deformation gradient, the
 //! variational force and the conservation properties are the same.
 
