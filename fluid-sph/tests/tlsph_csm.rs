@@ -81,7 +81,8 @@ fn csm3_amplitude_and_frequency_short() {
 }
 
 /// The benchmark's 10 s (the Featflow values are taken near t = 10 s). Measured: 65.45e-3 m at
-/// 1.0906 Hz (+0.4 %, −0.8 %), ~6 s wall in release.
+/// 1.0906 Hz (+0.4 %, −0.8 %); 220 000 steps, 125 s wall in release at load average 14
+/// (docs/tlsph.md).
 #[test]
 #[ignore = "10 s of CSM3 (~220 k steps): run with --ignored; the 2.5 s test checks the same property"]
 fn csm3_amplitude_and_frequency_full() {

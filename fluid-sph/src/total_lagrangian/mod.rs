@@ -19,7 +19,7 @@
 //! (each measured in `fluid-sph/docs/tlsph.md`): the **quadratic** gradient correction (the
 //! Bonet–Lok one under-estimates the surface strain of bending by 30 %), **Simpson** volumes
 //! through the thickness (exact bending energy of the lattice) and the clamp **on the arc**
-//! (particles straddling the clamp inside the disc make the root ~8 % too soft).
+//! (particles straddling the clamp inside the disc make CSM1's u_y(A) 6 % too large).
 //!
 //! * [`params`]: every knob ([`SphSolidParams`], `from_case`);
 //! * [`kernel_correction`]: the fixed reference neighbourhoods, Bonet–Lok corrected gradients

@@ -156,7 +156,8 @@ pub enum ClampModel {
     /// Lattice particles inside the closed disc are held, the lattice reaching `clamp_depth`
     /// supports behind the arc (SPHinXsys' `FixBodyPartConstraint`, TrixiParticles' clamp).
     /// The stencils of the free particles near the root then straddle the clamp, where the
-    /// strain jumps; measured too soft (8 % in CSM1 at 5 across, first order in Δx).
+    /// strain jumps; measured too soft (CSM1 at 5 across: u_y(A) 6.8 % above Featflow, against
+    /// 0.6 % with [`ClampModel::Arc`]; `fluid-sph/docs/tlsph.md`).
     Disc,
     /// One held particle per row **on** the arc; free lattice points closer than Δx/2 to the
     /// arc are dropped and the volumes along each row follow the trapezoidal rule on the actual
@@ -225,7 +226,8 @@ impl Default for HourglassParams {
 pub struct TimeParams {
     /// Courant number of the acoustic limit Δt ≤ cfl · Δx / c_p (c_p the plane-strain P-wave
     /// speed, Δx the particle spacing); default 0.5, in (0, 1]. Measured stability limit of the
-    /// default discretisation: between 0.75 and 1.0 for h/Δx in [1.3, 2] (`docs/tlsph.md`).
+    /// default discretisation (h/Δx = 1.3, 5 across): between 0.75 (stable, CSM3 numbers
+    /// unchanged) and 1.0 (blows up within 0.01 s) (`fluid-sph/docs/tlsph.md`).
     /// Sub-steps inside a window are equal and no longer than this.
     pub cfl: f64,
     /// Sampling step of a standalone dynamic run [s] (`solid.time_step`, default 0.005): point
@@ -479,6 +481,18 @@ impl SphSolidParams {
         }
         // The FEM-only keys of [solid] (fem, rho_inf, load_steps) do not apply.
         let elastic = solid.elastic();
+        let n = solid.sph.particles_across;
+        if n < 3 || n % 2 == 0 {
+            return Err(CaseConversionError::Invalid {
+                case: case.name.clone(),
+                source: TlsphError::InvalidParameter {
+                    name: "solid.sph.particles_across",
+                    value: n as f64,
+                    reason: "must be odd and ≥ 3 (outer rows on the surfaces, Simpson volumes \
+                             through the thickness)",
+                },
+            });
+        }
         let params = Self {
             geometry: PlateGeometry {
                 cylinder_centre: cylinder.centre,
@@ -548,8 +562,16 @@ mod tests {
         assert_eq!(p.discretisation.particles_across, 9);
         assert_eq!(p.material.density, 10_000.0);
         assert!(SphSolidParams::from_case(&load("cfd1", &[])).is_err());
-        let err = SphSolidParams::from_case(&load("csm3", &["solid.sph.particles_across=2"]))
-            .unwrap_err();
-        assert!(err.to_string().contains("particles_across"), "{err}");
+        for bad in ["2", "4"] {
+            let set = format!("solid.sph.particles_across={bad}");
+            let err = SphSolidParams::from_case(&load("csm3", &[set.as_str()])).unwrap_err();
+            let msg = err.to_string();
+            assert!(
+                msg.contains("csm3")
+                    && msg.contains("solid.sph.particles_across")
+                    && msg.contains("odd"),
+                "{msg}"
+            );
+        }
     }
 }

@@ -30,8 +30,9 @@
 //! `V_a Σ_b V_b (P_a L_a + P_b L_b) ∇_a W_ab`.
 //!
 //! **Time step.** `Δt ≤ cfl · Δx / c_p`, `c_p = √((λ + 2μ)/ρ0)`: the acoustic limit of
-//! SPHinXsys' `AcousticTimeStep` and O'Connor & Rogers (2021), on the spacing rather than h
-//! because the measured stability limit scales with Δx.
+//! SPHinXsys' `AcousticTimeStep` and O'Connor & Rogers (2021), written on the spacing rather
+//! than h; at h = 1.3 Δx the measured limit lies between cfl = 0.75 and 1.0
+//! (`fluid-sph/docs/tlsph.md`).
 
 use super::error::TlsphError;
 use super::hourglass_control::GanzenmuellerHourglass;
