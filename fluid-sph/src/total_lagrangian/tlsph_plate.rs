@@ -45,9 +45,14 @@ use crate::kernel::Kernel;
 use crate::wendland_c2::WendlandC2;
 use rayon::prelude::*;
 
-/// From this many particles on, the force passes run on the rayon pool (below, the pool's
-/// start-up costs more than the pass: ~10 µs against ~20 µs for 355 particles).
-pub const PARALLEL_MIN_PARTICLES: usize = 2048;
+/// From this many particles on, the force passes run on the rayon pool. Measured with the
+/// `tlsph_bench` example (fastest of 9 repeats, load average 14–16, `fluid-sph/docs/tlsph.md`):
+/// the pool path is not slower than the plain loop even on one thread and two threads at
+/// 355 particles (0.10 µs per particle-step against 0.12 µs for the plain loop; at 1269
+/// particles 0.09 against 0.20 µs), so every plate of the benchmark (≥ 355 particles) uses it;
+/// only tiny test lattices keep the plain loop. Both give bit-identical forces (each
+/// particle's sum is formed in the same order).
+pub const PARALLEL_MIN_PARTICLES: usize = 256;
 
 /// Scratch arrays of a force evaluation: `F_a` and `ω_a P_a` of every particle.
 #[derive(Debug, Clone, Default)]
