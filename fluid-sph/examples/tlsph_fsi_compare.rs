@@ -2,8 +2,9 @@
 //! over the time both have: u_x(A), u_y(A), drag and lift over the last full period of each
 //! run cut at the common end time (fsi-reference's `last_full_period`: mean = (max + min)/2,
 //! amplitude = (max − min)/2, frequency = 1/period), the SPH run relative to the FEM run and
-//! both relative to Featflow; and one plot of u_y(A) with both series and the Featflow series,
-//! all aligned on the SPH run's last upward crossing. Used for `fluid-sph/docs/tlsph.md`.
+//! both relative to Featflow; and one plot of u_y(A) over the SPH run's last three periods with
+//! both series and the Featflow series, the FEM and Featflow series shifted in time so that
+//! their last upward crossings fall on the SPH run's. Used for `fluid-sph/docs/tlsph.md`.
 //!
 //! ```text
 //! cargo run --release -p fluid-sph --example tlsph_fsi_compare -- \
@@ -142,14 +143,16 @@ fn main() -> Result<()> {
             .color(Color::BLUE)
             .width(2.0),
         );
+        // The FEM series aligned on the SPH run's last upward crossing, like Featflow's.
+        let shift_fem = p.t_end - last_full_period(&uy_f, &opts)?.t_end;
+        let fem_shown = uy_f.shifted(shift_fem).window(t0, t1).scaled(1e3);
         fig.add_line(
-            Line::new(
-                uy_f.window(t0, t1).t.clone(),
-                uy_f.window(t0, t1).scaled(1e3).y,
-            )
-            .label("FEM plate (Q2 60 × 2)")
-            .color(Color::RED)
-            .width(2.0),
+            Line::new(fem_shown.t, fem_shown.y)
+                .label(format!(
+                    "FEM plate (Q2 60 × 2, t shifted {shift_fem:+.3} s)"
+                ))
+                .color(Color::RED)
+                .width(2.0),
         );
         if let Ok(ff) = featflow_series(case) {
             let ffp = last_full_period(&ff, &opts)?;
@@ -157,7 +160,7 @@ fn main() -> Result<()> {
             fig.add_line(
                 Line::new(shifted.t, shifted.y)
                     .label(format!(
-                        "Featflow (t shifted {:+.3} s to the SPH run's last upward crossing)",
+                        "Featflow (t shifted {:+.3} s)",
                         p.t_end - ffp.t_end
                     ))
                     .color(Color::BLACK)
