@@ -13,7 +13,7 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use fsi_cases::{Case, Predictor as CasePredictor, Scheme as CaseScheme};
-use fsi_reference::summary::{CouplingSummary, FluidSummary, SolidSummary};
+use fsi_reference::summary::{CouplingSummary, FluidSummary};
 use fsi_reference::{
     CouplingLogWriter, ProbeRow, ProbeWriter, RunDir, RunStatus, SteadyCriterion, SteadyMonitor,
     SteadyVerdict, Summary,
@@ -25,7 +25,7 @@ use crate::acceleration::{
 };
 use crate::checkpoint;
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
-use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT, SOLID};
+use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT};
 use crate::protocol::Command;
 use crate::transport::ipc::{
     COUPLER_PID_ENV, IpcCoupler, IpcSettings, RUN_ID_ENV, RunId, cleanup_stale_runs,
@@ -195,12 +195,14 @@ pub fn run_coupled(
         log.from("fsi", &format!("stale shared memory not cleaned: {e}"))?;
     }
     let run = RunId::generate();
-    let mut coupler = IpcCoupler::new(&run, &[FLUID, SOLID], settings).map_err(|source| {
-        FsiRunError::Transport {
-            stage: "creating the coupler's iceoryx2 node",
-            source,
-        }
-    })?;
+    let solid = Participant::solid_of(case);
+    let mut coupler =
+        IpcCoupler::new(&run, &[FLUID, solid.name()], settings).map_err(|source| {
+            FsiRunError::Transport {
+                stage: "creating the coupler's iceoryx2 node",
+                source,
+            }
+        })?;
 
     let case_file = run_dir.file("case.toml").display().to_string();
     let out = run_dir.path().display().to_string();
@@ -213,7 +215,7 @@ pub fn run_coupled(
         (COUPLER_PID_ENV, std::process::id().to_string()),
     ];
     let processes = Rc::new(RefCell::new(Vec::new()));
-    for p in [Participant::FluidSph, Participant::SolidFem] {
+    for p in [Participant::FluidSph, solid] {
         let proc = ParticipantProcess::spawn(p, &args, &envs, opts.threads)?;
         log.from(
             "fsi",
@@ -374,13 +376,14 @@ fn couple(
         .wait_for_participants()
         .map_err(transport("waiting for the participants to connect"))?;
     let mut link = CouplerLink::new(coupler, case.hash(), ReplyTimeouts::default());
+    let solid = Participant::solid_of(case);
 
     // Setup: the fluid's plate particles become the solid's interface points.
     let mut points = Vec::new();
     link.call(FLUID, &Command::Setup, &[], &mut points)
         .map_err(transport("setup of the fluid"))?;
     let mut solid_setup = Vec::new();
-    link.call(SOLID, &Command::Setup, &points, &mut solid_setup)
+    link.call(solid.name(), &Command::Setup, &points, &mut solid_setup)
         .map_err(transport("setup of the solid"))?;
     let n = points.len() / 2;
     let dofs = solid_setup.first().copied().unwrap_or(0.0) as u64;
@@ -412,7 +415,7 @@ fn couple(
         CouplingLoop::new(params, layout, vec![0.0; 4 * n]).map_err(|e| plain(e.into()))?;
     // The fluid's Accept reply carries [drag, lift, steps], the solid's [u_x(A), u_y(A), Newton
     // iterations] (participants module docs).
-    let mut pair = RemotePair::new(link, FLUID, SOLID);
+    let mut pair = RemotePair::new(link, FLUID, solid.name());
 
     let probes_path = run_dir.file("probes.csv");
     let coupling_path = run_dir.file("coupling.csv");
@@ -479,7 +482,7 @@ fn couple(
     // Link timings at the loop start and after the last completed window (a failed run keeps
     // its split too).
     let loop_start = Instant::now();
-    let at_loop_start = [pair.link.timing(FLUID), pair.link.timing(SOLID)];
+    let at_loop_start = [pair.link.timing(FLUID), pair.link.timing(solid.name())];
     let timings = std::cell::Cell::new(at_loop_start);
     let partial = |scheme: &CouplingLoop, t: f64| {
         let mut s = Summary::new(&case.name, RunStatus::Failed);
@@ -523,7 +526,7 @@ fn couple(
         iteration_log
             .write(&record)
             .map_err(|e| Box::new((e.into(), Some(partial(&scheme, t)))))?;
-        timings.set([pair.link.timing(FLUID), pair.link.timing(SOLID)]);
+        timings.set([pair.link.timing(FLUID), pair.link.timing(solid.name())]);
         let t1 = t + dt;
         t_reached = t1;
         let (f, a) = pair.accepted();
@@ -605,7 +608,7 @@ fn couple(
     })?;
     let loop_s = loop_start.elapsed();
     let fluid_timing = pair.link.timing(FLUID);
-    let solid_timing = pair.link.timing(SOLID);
+    let solid_timing = pair.link.timing(solid.name());
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
     summary.sim_time_s = t_reached;
     summary.threads = opts
@@ -616,10 +619,7 @@ fn couple(
         dx: case.fluid.as_ref().map_or(0.0, |fl| fl.dx),
         steps: f.get(1).copied().unwrap_or(st.fluid_steps as f64) as u64,
     });
-    summary.solid = Some(SolidSummary {
-        dofs: Some(s.first().copied().unwrap_or(dofs as f64) as u64),
-        particles: None,
-    });
+    summary.solid = Some(solid.solid_summary(s.first().copied().unwrap_or(dofs as f64) as u64));
     summary.coupling = Some(coupling_summary(case, &scheme));
     let wall = start.elapsed();
     summary.wall_time_s = wall_before + wall.as_secs_f64();

@@ -22,7 +22,7 @@ use crate::kernel::Kernel;
 /// The plate's dynamic state (all particles; clamped ones stay at `X` with zero velocity).
 /// Displacements rather than positions are stored, so that the differences `u_b − u_a` in `F`
 /// carry no round-off of the absolute coordinates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlateState {
     /// Time [s].
     pub t: f64,

@@ -34,6 +34,22 @@ impl VtpSeries {
         }
     }
 
+    /// A series continuing after `entries` (time, file name) were written (restart).
+    pub fn with_entries(dir: &Path, name: &str, entries: Vec<(f64, String)>) -> Self {
+        let count = entries.len();
+        Self {
+            dir: dir.to_path_buf(),
+            name: name.to_owned(),
+            pvd: PvdSeries::with_entries(dir.join(format!("{name}.pvd")), entries),
+            count,
+        }
+    }
+
+    /// The snapshots written so far (time, file name), as the `.pvd` lists them.
+    pub fn entries(&self) -> &[(f64, String)] {
+        self.pvd.entries()
+    }
+
     /// Snapshots written so far.
     pub fn len(&self) -> usize {
         self.count
