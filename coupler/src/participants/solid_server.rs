@@ -369,7 +369,10 @@ mod tests {
     /// restore makes a repeated advance bit-identical, errors for a window that starts at the
     /// wrong time or a restore of a window never advanced. Returns u_y(A) after `windows`
     /// windows of `dt` under gravity alone and the work reported by the first Accept.
-    fn exercise<S: ServedSolid>(solid: S, windows: u64, dt: f64) -> (f64, f64) {
+    fn exercise<S: ServedSolid>(solid: S, windows: u64, dt: f64) -> (f64, f64)
+    where
+        S::Checkpoint: Serialize + DeserializeOwned,
+    {
         let mut server = SolidServer::new(solid, None);
         let pts = points();
         let n = pts.len() / 2;
