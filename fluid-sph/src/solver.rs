@@ -749,7 +749,7 @@ impl<K: Kernel> FluidSolver<K> {
                 .with_min_len(4096)
                 .map(|(a, &k)| {
                     if k == ParticleKind::Fluid {
-                        a[0].hypot(a[1])
+                        a[0] * a[0] + a[1] * a[1]
                     } else {
                         0.0
                     }
