@@ -1,4 +1,4 @@
-//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S]]`:
+//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S] [--passes]]`:
 //! one JSON line per size and thread count (see `fluid_sph::bench`).
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -13,6 +13,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 i += 1;
                 threads.push(args.get(i).ok_or("--threads needs a value")?.parse()?);
             }
+            "--passes" => opts.pass_timing = true,
             "--seconds" => {
                 i += 1;
                 opts.seconds = args.get(i).ok_or("--seconds needs a value")?.parse()?;

@@ -45,6 +45,9 @@ pub struct BenchResult {
     pub cfl_acoustic: f64,
     /// h/Δx.
     pub h_over_dx: f64,
+    /// With `BenchOptions::pass_timing`: CPU time of the stepping worker thread per pass, per
+    /// fluid particle per step [µs] (the whole cost with one thread).
+    pub pass_us_per_particle_step: Option<crate::solver::PassTimes>,
 }
 
 /// Options of [`bench`].
@@ -58,6 +61,8 @@ pub struct BenchOptions {
     pub seconds: f64,
     /// Untimed warm-up steps (default 10).
     pub warmup: usize,
+    /// Time every pass (thread CPU clock; default false).
+    pub pass_timing: bool,
 }
 
 impl Default for BenchOptions {
@@ -67,6 +72,7 @@ impl Default for BenchOptions {
             threads: vec![1, 2],
             seconds: 3.0,
             warmup: 10,
+            pass_timing: false,
         }
     }
 }
@@ -102,6 +108,7 @@ pub fn bench(
             for _ in 0..opts.warmup {
                 solver.step()?;
             }
+            solver.set_pass_timing(opts.pass_timing);
             let cpu0 = process_cpu_seconds();
             let start = Instant::now();
             let mut steps = 0u64;
@@ -136,6 +143,23 @@ pub fn bench(
                 memory_bytes_per_particle: solver.memory_bytes() as f64 / n as f64,
                 cfl_acoustic: params.cfl_acoustic,
                 h_over_dx: params.h_over_dx,
+                pass_us_per_particle_step: opts.pass_timing.then(|| {
+                    let t = solver.pass_times();
+                    let f = 1e6 / (t.steps.max(1) as f64 * n as f64);
+                    crate::solver::PassTimes {
+                        drift: t.drift * f,
+                        sort: t.sort * f,
+                        extrapolate: t.extrapolate * f,
+                        pressure: t.pressure * f,
+                        momentum: t.momentum * f,
+                        body_forces: t.body_forces * f,
+                        kick: t.kick * f,
+                        continuity: t.continuity * f,
+                        shift: t.shift * f,
+                        check: t.check * f,
+                        steps: t.steps,
+                    }
+                }),
             };
             each(&r);
             out.push(r);

@@ -101,6 +101,72 @@ struct Scratch {
     wall_normal: Vec<[f64; 2]>,
 }
 
+/// CPU time of the calling worker thread spent in each part of the step since the timing
+/// was switched on ([`FluidSolver::set_pass_timing`]) [s]. With one worker thread this is the
+/// whole cost; with more it is the share of the thread that drives the step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PassTimes {
+    /// Half density step and half drift (both halves), driven-body updates.
+    pub drift: f64,
+    /// Buffer transitions, spawning, deletion and the counting sort with the permutation.
+    pub sort: f64,
+    /// Buffer extrapolation (ghost points) and the outlet pressure.
+    pub extrapolate: f64,
+    /// Pressures and volumes.
+    pub pressure: f64,
+    /// Momentum pass (pass A), fluid and wall pairs.
+    pub momentum: f64,
+    /// Body forces (wall-centric pass) and their sums.
+    pub body_forces: f64,
+    /// Kick and the acceleration maximum.
+    pub kick: f64,
+    /// Continuity pass (pass B) with the shifting sums and the normalisation, Antuono gradients.
+    pub continuity: f64,
+    /// Density update, shifting and the speed maximum.
+    pub shift: f64,
+    /// Blow-up checks.
+    pub check: f64,
+    /// Steps timed.
+    pub steps: u64,
+}
+
+/// A lap timer on the thread CPU clock (Linux `/proc/thread-self/schedstat`, wall clock
+/// elsewhere); off unless enabled.
+struct Lap {
+    on: bool,
+    last: f64,
+    wall: std::time::Instant,
+}
+
+impl Lap {
+    fn new(on: bool) -> Self {
+        let mut l = Self {
+            on,
+            last: 0.0,
+            wall: std::time::Instant::now(),
+        };
+        if on {
+            l.last = l.now();
+        }
+        l
+    }
+    fn now(&self) -> f64 {
+        std::fs::read_to_string("/proc/thread-self/schedstat")
+            .ok()
+            .and_then(|t| t.split_whitespace().next()?.parse::<f64>().ok())
+            .map(|ns| ns * 1e-9)
+            .unwrap_or_else(|| self.wall.elapsed().as_secs_f64())
+    }
+    /// Add the time since the last lap to `slot`.
+    fn lap(&mut self, slot: &mut f64) {
+        if self.on {
+            let t = self.now();
+            *slot += t - self.last;
+            self.last = t;
+        }
+    }
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
@@ -139,6 +205,8 @@ pub struct FluidSolver<K: Kernel = WendlandC2> {
     /// Boundary positions at construction, original order (material coordinates).
     pub(crate) wall_reference: Vec<[f64; 2]>,
     pub(crate) accumulator: Option<Accumulator>,
+    timing: bool,
+    times: PassTimes,
 }
 
 impl FluidSolver<WendlandC2> {
@@ -262,6 +330,8 @@ impl<K: Kernel> FluidSolver<K> {
             driven: crate::coupling::DrivenBodies::new(n_bodies),
             wall_reference,
             accumulator: None,
+            timing: false,
+            times: PassTimes::default(),
         };
         solver.state.max_speed = solver
             .state
@@ -335,6 +405,17 @@ impl<K: Kernel> FluidSolver<K> {
     /// Run a closure on this solver's thread pool.
     pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
         self.pool.install(f)
+    }
+
+    /// Switch the per-pass timing on or off (off by default; the times restart from zero).
+    pub fn set_pass_timing(&mut self, on: bool) {
+        self.timing = on;
+        self.times = PassTimes::default();
+    }
+
+    /// Time spent per pass since the timing was switched on.
+    pub fn pass_times(&self) -> PassTimes {
+        self.times
     }
 
     /// Step-size limits for the current state.
@@ -666,6 +747,9 @@ impl<K: Kernel> FluidSolver<K> {
     fn step_inner(&mut self, dt: f64) -> Result<StepInfo, SphError> {
         let t0 = self.state.t;
         let half = 0.5 * dt;
+        let mut lap = Lap::new(self.timing);
+        let mut tm = self.times;
+        tm.steps += 1;
         // 1. half density step, half drift
         {
             let st = &mut self.state;
@@ -682,15 +766,20 @@ impl<K: Kernel> FluidSolver<K> {
         {
             self.sort_walls();
         }
+        lap.lap(&mut tm.drift);
         self.sort_moving(t0 + half);
+        lap.lap(&mut tm.sort);
         self.extrapolate_buffers(t0 + half);
+        lap.lap(&mut tm.extrapolate);
         self.update_pressure_and_volume();
+        lap.lap(&mut tm.pressure);
 
         // 2. momentum, body forces, kick
         let n = self.state.pos.len();
         let mut acc = std::mem::take(&mut self.scratch.acc);
         acc.resize(n, [0.0; 2]);
         self.view().momentum(&mut acc);
+        lap.lap(&mut tm.momentum);
         let tracked: Vec<bool> = self
             .state
             .wall_body
@@ -720,6 +809,7 @@ impl<K: Kernel> FluidSolver<K> {
                 accu.body_impulse[b][1] += f[1] * dt;
             }
         }
+        lap.lap(&mut tm.body_forces);
         let t1 = t0 + dt;
         {
             let inflow = self.open.map(|o| o.inflow);
@@ -758,11 +848,13 @@ impl<K: Kernel> FluidSolver<K> {
                 .sqrt();
         }
         self.scratch.acc = acc;
+        lap.lap(&mut tm.kick);
 
         // 3. second half drift, continuity, shifting
         self.drift(half);
         // driven bodies move by much less than a cell per half step: update in place
         self.driven.apply(&mut self.state, &self.body_ranges, t1);
+        lap.lap(&mut tm.drift);
         let grad = if self.coeffs.antuono {
             let mut g = std::mem::take(&mut self.scratch.grad_rho);
             g.resize(n, [0.0; 2]);
@@ -796,6 +888,7 @@ impl<K: Kernel> FluidSolver<K> {
         self.state.visc_norm.clear();
         self.state.visc_norm.extend(norm.iter().map(|x| x[1]));
         self.scratch.tmp2 = norm;
+        lap.lap(&mut tm.continuity);
         {
             let h = self.kernel.smoothing_length();
             let shifting = self.params.shifting;
@@ -857,10 +950,16 @@ impl<K: Kernel> FluidSolver<K> {
                 .sqrt();
         }
         self.scratch.shift = shift;
+        lap.lap(&mut tm.shift);
         self.state.t = t1;
         self.state.step += 1;
         self.state.last_dt = dt;
-        self.check(dt).map(|_| StepInfo { dt, t: t1 })
+        let checked = self.check(dt);
+        lap.lap(&mut tm.check);
+        if self.timing {
+            self.times = tm;
+        }
+        checked.map(|_| StepInfo { dt, t: t1 })
     }
 
     /// Laplacian normalisation of the initial state (a continuity pass whose dρ/dt is dropped).
