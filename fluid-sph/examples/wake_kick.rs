@@ -4,7 +4,7 @@
 //! on the plate's line, σ = D/2) to the fluid particles, then writes `t, drag, lift` (the
 //! time-weighted mean over each 0.5 ms interval of the force on the tracked bodies, N/m) to
 //! OUT.csv. A diagnostic for whether the wake is unstable (the kick grows into shedding) or
-//! damped (it decays).
+//! damped (it decays). `WAKE_KICK_ANTUONO=1` switches the density diffusion to Antuono's form.
 
 use fluid_sph::{FluidSolver, Scene, from_case};
 use std::io::Write;
@@ -19,6 +19,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let geom = from_case::geometry_from_case(&case)?;
     let mut params = from_case::params_from_case(&case)?;
     params.threads = 1;
+    // WAKE_KICK_ANTUONO=1: the Antuono et al. (2010) correction of the density diffusion
+    if std::env::var("WAKE_KICK_ANTUONO").is_ok_and(|v| v == "1")
+        && let fluid_sph::params::DensityDiffusion::MolteniColagrossi { delta } =
+            params.density_diffusion
+    {
+        params.density_diffusion = fluid_sph::params::DensityDiffusion::Antuono { delta };
+    }
     let (x0, y0, sigma) = match (geom.cylinder, geom.plate) {
         (Some(c), Some(p)) => (
             c.centre[0] + c.radius + p.length + 2.0 * c.radius,
