@@ -87,9 +87,9 @@
 //!
 //! [run.steady]                       # optional: stop once settled
 //! quantities = ["drag", "lift"]      # of "drag", "lift", "ux_A", "uy_A"
-//! rel_tol = 1e-3                     # |mean(last span) - mean(span before)| <= rel_tol |mean|
+//! rel_tol = 1e-3                     # spread of the means of the last 3 spans <= rel_tol |mean|
 //! span = 1.0                         # s
-//! after = 2.0                        # s, no test before after + 2 span (default 0)
+//! after = 2.0                        # s, no test before after + 3 span (default 0)
 //!
 //! [[run.probes]]                     # optional extra probes
 //! name = "wake"

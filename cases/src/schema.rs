@@ -381,22 +381,21 @@ impl SteadyQuantity {
     }
 }
 
-/// `[run.steady]`: the steady-stop criterion. With m₁ and m₂ the means of a quantity over the
-/// two consecutive spans `[t − 2 span, t − span]` and `[t − span, t]` of the probe series, the
-/// run stops at the first probe time t ≥ `after` + 2 `span` where
-/// |m₂ − m₁| ≤ `rel_tol` · |m₂| holds for every monitored quantity. Comparing span means (not
-/// the range of the raw signal) makes the test insensitive to the acoustic noise of the weakly
-/// compressible fluid.
+/// `[run.steady]`: the steady-stop criterion. With m₁, m₂, m₃ the means of a quantity over the
+/// three consecutive spans of length `span` ending at t, the run stops at the first probe time
+/// t ≥ `after` + 3 `span` where max(m) − min(m) ≤ `rel_tol` · |m₃| holds for every monitored
+/// quantity (fsi-reference's `steady` module). Comparing span means (not the range of the raw
+/// signal) makes the test insensitive to the acoustic noise of the weakly compressible fluid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SteadyStop {
     /// `quantities`, required, non-empty, each one of "drag", "lift", "ux_A", "uy_A".
     pub quantities: Vec<SteadyQuantity>,
-    /// `rel_tol`, required, in (0, 1): relative change allowed between the two span means.
+    /// `rel_tol`, required, in (0, 1): relative spread allowed among the three span means.
     pub rel_tol: f64,
     /// `span`, required, s, > 0: length of each averaging span.
     pub span: f64,
-    /// `after`, s, default 0, >= 0: no test before t = after + 2 span (e.g. the inflow ramp).
+    /// `after`, s, default 0, >= 0: no test before t = after + 3 span (e.g. the inflow ramp).
     #[serde(default)]
     pub after: f64,
 }

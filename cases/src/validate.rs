@@ -543,7 +543,7 @@ fn check_run(c: &Check, r: &Run, ch: &Channel) -> Result<(), CaseError> {
             return Err(c.invalid(
                 "run.steady.rel_tol",
                 fmt_value(st.rel_tol),
-                "must be in (0, 1) (relative change of the span means)",
+                "must be in (0, 1) (relative spread of the span means)",
             ));
         }
         c.positive("run.steady.span", st.span, "averaging span, s")?;

@@ -473,6 +473,7 @@ fn couple(
         )
     };
     let wall_before = st.wall_time_s;
+    let t_first = st.t;
     let mut last_progress = Instant::now();
 
     let partial = |scheme: &CouplingLoop, t: f64| {
@@ -541,7 +542,7 @@ fn couple(
         if opts.progress && (last_progress.elapsed().as_secs_f64() > 1.0 || w + 1 == n_windows) {
             last_progress = Instant::now();
             let elapsed = start.elapsed().as_secs_f64();
-            let eta = elapsed / (t1 - st.t).max(1e-12) * (end_time - t1);
+            let eta = elapsed / (t1 - t_first).max(1e-12) * (end_time - t1);
             let stats = scheme.stats();
             eprintln!(
                 "fsi: t = {t1:.4} s / {end_time} s, window {} ({} it, res {:.1e}), mean {:.2} it/window, \

@@ -1,14 +1,19 @@
 //! Steady stop: decides from the probe series when a steady run has settled, so that it can
 //! stop before its end time (`[run.steady]` of the case).
 //!
-//! With m₁ and m₂ the sample means of a monitored quantity over the two consecutive spans
-//! (t − 2S, t − S] and (t − S, t] (S = `span`), the run has settled at probe time t when
-//! t ≥ `after` + 2S and |m₂ − m₁| ≤ `rel_tol` · |m₂| for every monitored quantity. Span means
-//! rather than the range of the raw signal: the forces of a weakly compressible SPH fluid carry
-//! acoustic and particle noise of several per cent (CFD1 at Δx = 0.01: drag range 20 %, lift
-//! range 700 % of the mean over 1 s) that averages out over a span but never settles sample by
-//! sample. The test is the drift of the running mean, the quantity the steady analysis
-//! ([`crate::settled`], time average over the trailing window) reports.
+//! With m₁, m₂, m₃ the sample means of a monitored quantity over the three consecutive spans
+//! (t − 3S, t − 2S], (t − 2S, t − S] and (t − S, t] (S = `span`), the run has settled at probe
+//! time t when t ≥ `after` + 3S and max(m) − min(m) ≤ `rel_tol` · |m₃| for every monitored
+//! quantity.
+//!
+//! Span means rather than the range of the raw signal: the forces of a weakly compressible SPH
+//! fluid carry acoustic and particle noise of several per cent (CFD1 at Δx = 0.01: drag range
+//! 20 %, lift range 700 % of the mean over 1 s) that averages out over a span but never settles
+//! sample by sample. Three spans rather than two: the difference of two running means of a
+//! slowly oscillating signal crosses zero twice per period, so a two-span test passes by
+//! chance (it stopped the SPH–FEM FSI1 at t = 5.8 s while u_y(A) still oscillated by ±25 %
+//! with a period of about 2 s); three means of an oscillation agree only where they all equal
+//! its mean (periods S and 2S) or not at all.
 
 use std::collections::VecDeque;
 
@@ -30,11 +35,9 @@ pub struct SteadyCriterion {
 pub struct SettledQuantity {
     /// Column name (`drag`, `uy_A` …).
     pub name: String,
-    /// Mean over (t − 2S, t − S].
-    pub mean_previous: f64,
-    /// Mean over (t − S, t].
-    pub mean_last: f64,
-    /// |m₂ − m₁| / |m₂|.
+    /// Means over (t − 3S, t − 2S], (t − 2S, t − S], (t − S, t].
+    pub means: [f64; 3],
+    /// (max(m) − min(m)) / |m₃|.
     pub rel_change: f64,
 }
 
@@ -57,8 +60,7 @@ impl SteadyVerdict {
             q.insert(
                 s.name.clone(),
                 serde_json::json!({
-                    "mean_previous_span": s.mean_previous,
-                    "mean_last_span": s.mean_last,
+                    "span_means": s.means,
                     "rel_change": s.rel_change,
                 }),
             );
@@ -74,7 +76,7 @@ impl SteadyVerdict {
     }
 }
 
-/// The running test: fed one probe row at a time, keeps the last 2S of samples. Serializable
+/// The running test: fed one probe row at a time, keeps the last 3S of samples. Serializable
 /// so that a restarted run takes the same decision as an uninterrupted one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyMonitor {
@@ -106,39 +108,46 @@ impl SteadyMonitor {
         while self
             .samples
             .front()
-            .is_some_and(|(t0, _)| *t0 <= t - 2.0 * s)
+            .is_some_and(|(t0, _)| *t0 <= t - 3.0 * s)
         {
             self.samples.pop_front();
         }
-        if t < self.criterion.after + 2.0 * s {
+        if t < self.criterion.after + 3.0 * s {
             return None;
         }
         let mut quantities = Vec::with_capacity(self.names.len());
         for (q, name) in self.names.iter().enumerate() {
-            let (mut sum1, mut n1, mut sum2, mut n2) = (0.0, 0usize, 0.0, 0usize);
+            let (mut sum, mut n) = ([0.0; 3], [0usize; 3]);
             for (ti, v) in &self.samples {
                 let y = v.get(q).copied().unwrap_or(f64::NAN);
-                if *ti > t - s {
-                    sum2 += y;
-                    n2 += 1;
+                let k = if *ti > t - s {
+                    2
+                } else if *ti > t - 2.0 * s {
+                    1
                 } else {
-                    sum1 += y;
-                    n1 += 1;
-                }
+                    0
+                };
+                sum[k] += y;
+                n[k] += 1;
             }
-            if n1 < 2 || n2 < 2 {
+            if n.iter().any(|&c| c < 2) {
                 return None;
             }
-            let (m1, m2) = (sum1 / n1 as f64, sum2 / n2 as f64);
-            let rel_change = (m2 - m1).abs() / m2.abs();
+            let means = [
+                sum[0] / n[0] as f64,
+                sum[1] / n[1] as f64,
+                sum[2] / n[2] as f64,
+            ];
+            let hi = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let lo = means.iter().copied().fold(f64::INFINITY, f64::min);
+            let rel_change = (hi - lo) / means[2].abs();
             // NaN (a non-finite sample, or 0/0) is not settled.
             if rel_change.is_nan() || rel_change > self.criterion.rel_tol {
                 return None;
             }
             quantities.push(SettledQuantity {
                 name: name.clone(),
-                mean_previous: m1,
-                mean_last: m2,
+                means,
                 rel_change,
             });
         }
@@ -182,18 +191,20 @@ mod tests {
         let mut stop = None;
         for i in 1..=20_000 {
             let t = i as f64 * dt;
-            let drag = 14.0 + 6.0 * (-t / tau).exp() + 0.5 * noise();
-            let lift = 1.0 + 0.5 * (-t / tau).exp() + 0.2 * noise();
+            let drag = 14.0 + 6.0 * (-t / tau).exp() + 0.1 * noise();
+            let lift = 1.0 + 0.5 * (-t / tau).exp() + 0.02 * noise();
             if let Some(v) = m.push(t, &[drag, lift]) {
                 stop = Some(v);
                 break;
             }
         }
         let v = stop.expect("settles");
-        // Without noise the drag means differ by 6τ(1 − e^{−1/τ})² e^{−(t−2)/τ}/1 ≈ rel_tol·14;
-        // solve for t: the stop must be near it (noise of the span means ≈ 0.5/√1000·0.6).
-        let c = 6.0 * tau * (1.0 - (-1.0f64 / tau).exp()).powi(2);
-        let t_expect = 2.0 + tau * (c / (1e-3 * 14.0)).ln();
+        // Without noise the span mean over (a, a + 1] is 14 + 6τ(1 − e^{−1/τ}) e^{−a/τ}, so the
+        // first and last of the three differ by 6τ(1 − e^{−1/τ})(1 − e^{−2/τ}) e^{−(t−3)/τ};
+        // that equals rel_tol·14 at t_expect. The stop must be near it (noise of the span
+        // means ≈ 0.1/√1000·0.6, well below rel_tol·14).
+        let c = 6.0 * tau * (1.0 - (-1.0f64 / tau).exp()) * (1.0 - (-2.0f64 / tau).exp());
+        let t_expect = 3.0 + tau * (c / (1e-3 * 14.0)).ln();
         assert!(
             (v.t - t_expect).abs() < 1.0,
             "stopped at {} s, expected about {t_expect} s",
@@ -202,18 +213,26 @@ mod tests {
         assert!(v.quantities.iter().all(|q| q.rel_change <= 1e-3));
         assert_eq!(v.quantities[0].name, "drag");
         // The final mean is within the tolerance of the limit.
-        assert!((v.quantities[0].mean_last - 14.0).abs() / 14.0 < 5e-3);
+        assert!((v.quantities[0].means[2] - 14.0).abs() / 14.0 < 5e-3);
     }
 
     #[test]
-    fn never_before_after_plus_two_spans_and_never_while_drifting_or_nan() {
+    fn never_before_after_plus_three_spans_and_never_while_drifting_oscillating_or_nan() {
         let mut m = monitor(0.5);
-        for i in 1..4000 {
+        for i in 1..5000 {
             let t = i as f64 * 1e-3;
             assert!(m.push(t, &[1.0, 1.0]).is_none(), "tested at {t} s");
         }
         // A constant signal passes as soon as the test may run.
-        assert!(m.push(4.0, &[1.0, 1.0]).is_some());
+        assert!(m.push(5.0, &[1.0, 1.0]).is_some());
+        // A slow oscillation of period 3 S around a constant, ±25 %: two span means agree twice
+        // per period, three (120° apart) never within 5 %.
+        let mut slow = monitor(5e-2);
+        for i in 1..20_000 {
+            let t = i as f64 * 1e-3;
+            let y = 1.0 + 0.25 * (2.0 * std::f64::consts::PI * t / 3.0 + 0.3).sin();
+            assert!(slow.push(t, &[y, 1.0]).is_none(), "settled at {t} s");
+        }
         // A linear ramp y = t never settles at 1 % (span means differ by 1/(t − 0.5)·…).
         let mut ramp = monitor(1e-2);
         for i in 1..10_000 {

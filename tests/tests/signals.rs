@@ -169,7 +169,10 @@ fn ctrl_c_stops_a_coupled_run_with_a_checkpoint_and_the_resumed_run_matches() {
     );
     assert!(out.join("checkpoint/coupler.bin").is_file());
     let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
-    assert!(!log.contains("error"), "a participant failed:\n{log}");
+    assert!(
+        !log.lines().any(|l| l.contains("] error:")),
+        "a process failed:\n{log}"
+    );
     assert_nothing_left(&out);
 
     let o = run_fsi(

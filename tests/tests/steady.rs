@@ -123,7 +123,7 @@ fn a_coupled_run_stops_where_the_monitored_quantity_has_settled() {
         &out,
         &[
             "run.end_time=0.012",
-            "run.steady={quantities = [\"drag\"], rel_tol = 0.3, span = 0.001, after = 0.003}",
+            "run.steady={quantities = [\"ux_A\"], rel_tol = 0.9, span = 0.001, after = 0.002}",
         ],
     );
     let s = read_summary(&out);
@@ -133,10 +133,10 @@ fn a_coupled_run_stops_where_the_monitored_quantity_has_settled() {
     let windows = s["coupling"]["windows"].as_u64().unwrap();
     assert!(windows < 24, "{s}");
     let (header, rows) = read_csv(&out.join("probes.csv"));
-    let drag = header.iter().position(|h| h == "drag").unwrap();
+    let ux = header.iter().position(|h| h == "ux_A").unwrap();
     assert_eq!(rows.len() as u64, windows);
     assert_eq!(
-        first_settled(&rows, drag, 0.001, 0.003, 0.3),
+        first_settled(&rows, ux, 0.001, 0.002, 0.9),
         Some(rows.len() - 1)
     );
 }
