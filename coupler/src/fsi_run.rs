@@ -635,11 +635,11 @@ fn couple(
         log.from(
             "fsi",
             &format!(
-                "steady at t = {} s (all of {:?} changed by at most {} between the last two {} s spans): stopped before run.end_time = {end_time} s",
+                "steady at t = {} s (the means of {:?} over the last three {} s spans agree within {}): stopped before run.end_time = {end_time} s",
                 v.t,
                 st.steady.as_ref().map(|m| m.names().to_vec()).unwrap_or_default(),
-                v.criterion.rel_tol,
-                v.criterion.span
+                v.criterion.span,
+                v.criterion.rel_tol
             ),
         )
         .map_err(|e| plain(e.into()))?;

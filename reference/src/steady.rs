@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 /// The knobs of the steady-stop test (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyCriterion {
-    /// Relative change allowed between the two span means (dimensionless, in (0, 1)).
+    /// Relative spread allowed among the three span means (dimensionless, in (0, 1)).
     pub rel_tol: f64,
     /// Length S of each averaging span [s].
     pub span: f64,

@@ -12,32 +12,37 @@ use fsi_tests::{read_csv, read_summary, run_fsi, scratch_dir, text};
 
 const LIMIT: Duration = Duration::from_secs(300);
 
-/// Index of the first probe row where the criterion holds for column `col` (rows with t > 0;
-/// means over (t − 2S, t − S] and (t − S, t]; no test before after + 2S).
+/// Index of the first probe row where the criterion holds for column `col` (means over the
+/// three spans (t − 3S, t − 2S], (t − 2S, t − S], (t − S, t] of the rows with t > 0, all within
+/// `rel` of the last; no test before after + 3S).
 fn first_settled(rows: &[Vec<f64>], col: usize, span: f64, after: f64, rel: f64) -> Option<usize> {
     for (i, row) in rows.iter().enumerate() {
         let t = row[0];
-        if t <= 0.0 || t < after + 2.0 * span {
+        if t <= 0.0 || t < after + 3.0 * span {
             continue;
         }
-        let (mut s1, mut n1, mut s2, mut n2) = (0.0, 0, 0.0, 0);
+        let (mut sum, mut n) = ([0.0; 3], [0; 3]);
         for r in rows[..=i]
             .iter()
-            .filter(|r| r[0] > 0.0 && r[0] > t - 2.0 * span)
+            .filter(|r| r[0] > 0.0 && r[0] > t - 3.0 * span)
         {
-            if r[0] > t - span {
-                s2 += r[col];
-                n2 += 1;
+            let k = if r[0] > t - span {
+                2
+            } else if r[0] > t - 2.0 * span {
+                1
             } else {
-                s1 += r[col];
-                n1 += 1;
-            }
+                0
+            };
+            sum[k] += r[col];
+            n[k] += 1;
         }
-        if n1 < 2 || n2 < 2 {
+        if n.iter().any(|&c| c < 2) {
             continue;
         }
-        let (m1, m2) = (s1 / n1 as f64, s2 / n2 as f64);
-        if (m2 - m1).abs() / m2.abs() <= rel {
+        let m: Vec<f64> = (0..3).map(|k| sum[k] / n[k] as f64).collect();
+        let hi = m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = m.iter().copied().fold(f64::INFINITY, f64::min);
+        if (hi - lo) / m[2].abs() <= rel {
             return Some(i);
         }
     }
