@@ -477,6 +477,7 @@ fn couple(
         )
     };
     let wall_before = st.wall_time_s;
+    let t_first = st.t;
     let mut last_progress = Instant::now();
 
     // Link timings at the loop start and after the last completed window (a failed run keeps
@@ -554,7 +555,7 @@ fn couple(
         if opts.progress && (last_progress.elapsed().as_secs_f64() > 1.0 || w + 1 == n_windows) {
             last_progress = Instant::now();
             let elapsed = start.elapsed().as_secs_f64();
-            let eta = elapsed / (t1 - st.t).max(1e-12) * (end_time - t1);
+            let eta = elapsed / (t1 - t_first).max(1e-12) * (end_time - t1);
             let stats = scheme.stats();
             eprintln!(
                 "fsi: t = {t1:.4} s / {end_time} s, window {} ({} it, res {:.1e}), mean {:.2} it/window, \
@@ -639,11 +640,11 @@ fn couple(
         log.from(
             "fsi",
             &format!(
-                "steady at t = {} s (all of {:?} changed by at most {} between the last two {} s spans): stopped before run.end_time = {end_time} s",
+                "steady at t = {} s (the means of {:?} over the last three {} s spans agree within {}): stopped before run.end_time = {end_time} s",
                 v.t,
                 st.steady.as_ref().map(|m| m.names().to_vec()).unwrap_or_default(),
-                v.criterion.rel_tol,
-                v.criterion.span
+                v.criterion.span,
+                v.criterion.rel_tol
             ),
         )
         .map_err(|e| plain(e.into()))?;
