@@ -158,6 +158,53 @@ pub fn encode<T: Serialize>(
         action: "encoding",
         source,
     })?;
+    Ok(encode_raw(header, &payload))
+}
+
+/// Decodes container `bytes` read from `path`, checking magic, version, lengths and checksum.
+pub fn decode<T: DeserializeOwned>(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(FileHeader, T), CheckpointError> {
+    let (header, payload) = decode_raw(path, bytes)?;
+    let state = postcard::from_bytes(payload).map_err(|source| CheckpointError::Encoding {
+        path: path.to_path_buf(),
+        action: "decoding",
+        source,
+    })?;
+    Ok((header, state))
+}
+
+/// Copies the restart file `src` (written by `writer` for the case with hash `case_hash`) to
+/// `dst` with a new header `header` (same writer), the payload unchanged: a forked run
+/// (`fsi run --fork-from`) takes over a participant's state under its own case hash and window
+/// numbering. Returns the bytes written.
+pub fn copy_with_header(
+    src: &Path,
+    dst: &Path,
+    case_hash: u64,
+    header: &FileHeader,
+) -> Result<u64, CheckpointError> {
+    let bytes = std::fs::read(src).map_err(io("reading", src))?;
+    let (old, payload) = decode_raw(src, &bytes)?;
+    if old.writer != header.writer {
+        return Err(CheckpointError::Mismatch {
+            path: src.to_path_buf(),
+            what: format!("written by `{}`, expected `{}`", old.writer, header.writer),
+        });
+    }
+    if old.case_hash != case_hash {
+        return Err(CheckpointError::CaseChanged {
+            path: src.to_path_buf(),
+            found: old.case_hash,
+            expected: case_hash,
+        });
+    }
+    let out = encode_raw(header, payload);
+    write_atomic(dst, &out)
+}
+
+fn encode_raw(header: &FileHeader, payload: &[u8]) -> Vec<u8> {
     let name = header.writer.as_bytes();
     let mut out = Vec::with_capacity(HEADER_LEN + name.len() + payload.len());
     out.extend_from_slice(&MAGIC);
@@ -169,17 +216,14 @@ pub fn encode<T: Serialize>(
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&[0u8; 8]);
     out.extend_from_slice(name);
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(payload);
     let crc = crc32fast::hash(&out);
     out[48..52].copy_from_slice(&crc.to_le_bytes());
-    Ok(out)
+    out
 }
 
-/// Decodes container `bytes` read from `path`, checking magic, version, lengths and checksum.
-pub fn decode<T: DeserializeOwned>(
-    path: &Path,
-    bytes: &[u8],
-) -> Result<(FileHeader, T), CheckpointError> {
+/// The checked header and the payload bytes of a container.
+fn decode_raw<'a>(path: &Path, bytes: &'a [u8]) -> Result<(FileHeader, &'a [u8]), CheckpointError> {
     let corrupt = |why: String| CheckpointError::Corrupt {
         path: path.to_path_buf(),
         why,
@@ -231,14 +275,7 @@ pub fn decode<T: DeserializeOwned>(
         window: u64_at(24),
         t: f64::from_bits(u64_at(32)),
     };
-    let state = postcard::from_bytes(&bytes[HEADER_LEN + name_len..]).map_err(|source| {
-        CheckpointError::Encoding {
-            path: path.to_path_buf(),
-            action: "decoding",
-            source,
-        }
-    })?;
-    Ok((header, state))
+    Ok((header, &bytes[HEADER_LEN + name_len..]))
 }
 
 /// Writes `bytes` to `path` atomically and durably: a temporary file in the same directory,
@@ -417,6 +454,33 @@ mod tests {
             matches!(e, CheckpointError::Version { found: 99, .. }),
             "{e}"
         );
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_copy_with_a_new_header_keeps_the_payload_and_checks_the_source() {
+        let d = tmp("copy");
+        let (src, dst) = (d.join("a.bin"), d.join("sub/b.bin"));
+        write_file(&src, &header(), &sample()).unwrap();
+        let new = FileHeader {
+            writer: "solid-fem".into(),
+            case_hash: 0xbeef,
+            window: 3,
+            t: 0.007,
+        };
+        copy_with_header(&src, &dst, 0xfeed, &new).unwrap();
+        let (h, s): (FileHeader, State) = read_file(&dst, "solid-fem", 0xbeef).unwrap();
+        assert_eq!(h, new);
+        assert_eq!(s.x[3].to_bits(), sample().x[3].to_bits());
+        assert_eq!(s.name, "plate");
+        let e = copy_with_header(&src, &dst, 0xabc, &new).unwrap_err();
+        assert!(matches!(e, CheckpointError::CaseChanged { .. }), "{e}");
+        let other = FileHeader {
+            writer: "fluid-sph".into(),
+            ..new
+        };
+        let e = copy_with_header(&src, &dst, 0xfeed, &other).unwrap_err();
+        assert!(e.to_string().contains("written by `solid-fem`"), "{e}");
         std::fs::remove_dir_all(&d).unwrap();
     }
 

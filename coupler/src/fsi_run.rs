@@ -808,3 +808,169 @@ fn coupling_summary(case: &Case, scheme: &CouplingLoop) -> CouplingSummary {
         unconverged_windows: st.unconverged_windows as u64,
     }
 }
+
+/// What [`fork_checkpoint`] carried over into the new run directory.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ForkStart {
+    /// Time of the parent's checkpoint, where the fork starts [s].
+    pub t: f64,
+    /// The parent's window index and length there [s].
+    pub parent_window: u64,
+    /// The parent's coupling window [s].
+    pub parent_window_s: f64,
+    /// The fork's window index at `t` (t / its window).
+    pub window: u64,
+    /// Fluid steps the parent had made up to `t` (the fork's summary counts from the start).
+    pub fluid_steps_before: u64,
+    /// The parent's wall time up to `t` [s] (not counted in the fork's summary).
+    pub parent_wall_time_s: f64,
+    /// Parts of the coupler's state that were reset, with the reason.
+    pub reset: Vec<String>,
+}
+
+/// Starts the run directory `run_dir` (case `case` already written) from the last checkpoint
+/// of the parent run `parent` (case `parent_case`): the participants' restart files are copied
+/// under the new case hash and window numbering, and the coupler's state is carried over as far
+/// as it still means the same thing under the new coupling settings:
+///
+/// - the interface data x_n of the last window is kept (it is the physical state);
+/// - the predictor history x_{n−1}, x_{n−2} is dropped when the window length changes (the
+///   extrapolation assumes equal spacing), so the first windows use the lower-order predictors;
+/// - the acceleration's carried state (Aitken's last ω, IQN-ILS columns) is kept only when
+///   scheme, ω and window are unchanged; otherwise the acceleration starts fresh (Aitken from
+///   `coupling.omega`);
+/// - the totals (windows, iterations), the logs (probes.csv, coupling.csv,
+///   coupling_iterations.csv), the wall time and the steady-stop samples start empty at t;
+/// - snapshots continue their numbering, the first one at t.
+///
+/// Then run it with [`FsiOptions::resume`].
+pub fn fork_checkpoint(
+    parent: &std::path::Path,
+    parent_case: &Case,
+    case: &Case,
+    run_dir: &RunDir,
+) -> Result<ForkStart, FsiRunError> {
+    let from = checkpoint::dir(parent).join(checkpoint::COUPLER_FILE);
+    let (header, saved): (_, CouplerState) =
+        checkpoint::read_file(&from, COUPLER, parent_case.hash())?;
+    let (_, parent_window_s) = coupling_params(parent_case)?;
+    let (params, window) = coupling_params(case)?;
+    let t = header.t;
+    let index = (t / window).round();
+    if (index * window - t).abs() > 1e-6 * window {
+        return Err(FsiRunError::Case(format!(
+            "{}: the checkpoint time t = {t} s is not a multiple of coupling.window = {window} s; \
+             a fork needs a window that divides it",
+            from.display()
+        )));
+    }
+    let index = index as u64;
+    if t + 1e-9 * window >= case.run.end_time {
+        return Err(FsiRunError::Case(format!(
+            "run.end_time = {} s: the fork starts at the checkpoint time t = {t} s of {}; \
+             set a later end time",
+            case.run.end_time,
+            parent.display()
+        )));
+    }
+    let same_window = window.to_bits() == parent_window_s.to_bits();
+    let parent_c = parent_case.coupling.as_ref();
+    let c = case.coupling.as_ref();
+    let same_rule = match (parent_c, c) {
+        (Some(a), Some(b)) => a.scheme == b.scheme && a.omega.to_bits() == b.omega.to_bits(),
+        _ => false,
+    };
+    let mut reset = Vec::new();
+    let mut scheme = saved.scheme.clone();
+    if !same_window {
+        scheme.before = None;
+        scheme.before2 = None;
+        reset.push(format!(
+            "predictor history (window {parent_window_s} s -> {window} s: unequal spacing)"
+        ));
+    }
+    if !(same_window && same_rule) {
+        scheme.acceleration = match params.acceleration {
+            _ if params.scheme == Scheme::Explicit => None,
+            AccelerationParams::Constant { .. } => {
+                Some(crate::acceleration::AccelerationState::Stateless)
+            }
+            AccelerationParams::Aitken { omega_init } => {
+                Some(crate::acceleration::AccelerationState::Aitken { omega: omega_init })
+            }
+            AccelerationParams::IqnIls { .. } => {
+                Some(crate::acceleration::AccelerationState::IqnIls {
+                    v: Vec::new(),
+                    w: Vec::new(),
+                    tag: Vec::new(),
+                    window: 0,
+                    filtered: 0,
+                    last_omega: None,
+                })
+            }
+        };
+        reset.push("acceleration state (scheme, omega or window changed)".into());
+    }
+    scheme.stats = Default::default();
+
+    // The participants' files of the checkpoint's generation, re-headed.
+    let solid = Participant::solid_of(case);
+    if Participant::solid_of(parent_case).name() != solid.name() {
+        return Err(FsiRunError::Case(format!(
+            "solid.model differs from {}'s: a fork keeps the solid's state",
+            parent.display()
+        )));
+    }
+    for name in [FLUID, solid.name()] {
+        let src = checkpoint::participant_file(parent, name, header.window);
+        let dst = checkpoint::participant_file(run_dir.path(), name, index);
+        let new = checkpoint::FileHeader {
+            writer: name.to_owned(),
+            case_hash: case.hash(),
+            window: index,
+            t,
+        };
+        checkpoint::copy_with_header(&src, &dst, parent_case.hash(), &new)?;
+    }
+
+    // Fresh logs with their headers.
+    drop(run_dir.probe_writer(&[])?);
+    drop(run_dir.coupling_writer()?);
+    drop(IterationLog::create(
+        &run_dir.file("coupling_iterations.csv"),
+    )?);
+    let len = |name: &str| file_len(&run_dir.file(name));
+    let st = CouplerState {
+        next_window: index,
+        t,
+        scheme,
+        next_output: t,
+        next_probe: t,
+        snapshot: saved.snapshot,
+        fluid_steps: saved.fluid_steps,
+        probes_len: len("probes.csv")?,
+        probes_last_t: None,
+        coupling_len: len("coupling.csv")?,
+        iterations_len: len("coupling_iterations.csv")?,
+        steady: steady_monitor(case),
+        wall_time_s: 0.0,
+        resumed: 0,
+    };
+    let path = checkpoint::dir(run_dir.path()).join(checkpoint::COUPLER_FILE);
+    let new = checkpoint::FileHeader {
+        writer: COUPLER.to_owned(),
+        case_hash: case.hash(),
+        window: index,
+        t,
+    };
+    checkpoint::write_file(&path, &new, &st)?;
+    Ok(ForkStart {
+        t,
+        parent_window: header.window,
+        parent_window_s,
+        window: index,
+        fluid_steps_before: saved.fluid_steps,
+        parent_wall_time_s: saved.wall_time_s,
+        reset,
+    })
+}

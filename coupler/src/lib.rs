@@ -8,12 +8,16 @@
 //! * [`participants`]: the FEM plate and the SPH fluid as protocol servers.
 //! * [`fsi_run`]: the coupler's driver of a coupled run.
 //! * [`checkpoint`]: restart files (container, atomic writes, generations).
+//! * [`fork`]: a new run from another run's checkpoint with changed coupling settings.
+//! * [`sweep`]: `fsi sweep`, a grid of settings run point by point, table and Pareto plot.
 //! * [`signals`]: SIGINT/SIGTERM → stop after the current window with a checkpoint.
 pub mod acceleration;
 pub mod checkpoint;
+pub mod fork;
 pub mod fsi_run;
 pub mod launch;
 pub mod participants;
 pub mod protocol;
 pub mod signals;
+pub mod sweep;
 pub mod transport;

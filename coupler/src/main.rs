@@ -35,6 +35,9 @@ enum Command {
         /// The run directory.
         run_dir: PathBuf,
     },
+    /// Run a grid of settings point by point (resumable) and write a table and a plot of
+    /// wall time against the errors to Featflow, with the Pareto front (docs/sweep.md).
+    Sweep(fsi_coupler::sweep::SweepArgs),
     /// Benchmarks that print one JSON line per measurement.
     Bench {
         #[command(subcommand)]
@@ -68,6 +71,10 @@ struct RunArgs {
     /// in place, with the case as run (RUN_DIR/case.toml).
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "set", "solid"])]
     resume: Option<PathBuf>,
+    /// Start a NEW run (--out) from RUN_DIR's last checkpoint with changed coupling.* or
+    /// run.end_time/output settings (the case: CASE, default RUN_DIR/case.toml, with --set).
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["resume", "solid"])]
+    fork_from: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -126,11 +133,13 @@ fn main() -> ExitCode {
         solid: None,
         threads: None,
         resume: None,
+        fork_from: None,
     }));
     let result = match command {
         Command::Run(args) => run(args),
         Command::Check { case, set } => check(&case, &set),
         Command::Report { run_dir } => report(&run_dir),
+        Command::Sweep(args) => fsi_coupler::sweep::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Bench { which } => bench(which),
         Command::Participant { which } => participant(which),
     };
@@ -188,6 +197,9 @@ fn run(args: RunArgs) -> Result<ExitCode> {
     let stop = fsi_coupler::signals::stop_flag().context("cannot install the signal handlers")?;
     if let Some(dir) = &args.resume {
         return resume(dir, args.threads, stop);
+    }
+    if let Some(parent) = &args.fork_from {
+        return fork(parent, &args, stop);
     }
     let case_path = args.case.clone().unwrap_or_else(default_case);
     let mut set = args.set.clone();
@@ -369,6 +381,44 @@ fn resume(
     eprintln!("fsi: resuming {} in {}", case.name, dir.display());
     let opts = fsi_coupler::fsi_run::FsiOptions {
         threads,
+        progress: true,
+        stop: Some(stop),
+        resume: true,
+    };
+    coupled(&case, &run_dir, &opts)
+}
+
+/// `fsi run --fork-from PARENT`: a new run directory from PARENT's last checkpoint.
+fn fork(
+    parent: &Path,
+    args: &RunArgs,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<ExitCode> {
+    let case_path = args
+        .case
+        .clone()
+        .unwrap_or_else(|| parent.join("case.toml"));
+    let case = load_case(&case_path, &args.set)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_run_dir(&case.name));
+    let (run_dir, fork) = fsi_coupler::fork::prepare(parent, &case, &out)
+        .with_context(|| format!("cannot fork {} into {}", parent.display(), out.display()))?;
+    eprintln!(
+        "fsi: forking {} at t = {} s into {} (changed: {}; reset: {})",
+        parent.display(),
+        fork.start.t,
+        out.display(),
+        fork.changes
+            .iter()
+            .map(|c| format!("{} {} -> {}", c.key, c.from, c.to))
+            .collect::<Vec<_>>()
+            .join(", "),
+        fork.start.reset.join(", ")
+    );
+    let opts = fsi_coupler::fsi_run::FsiOptions {
+        threads: args.threads,
         progress: true,
         stop: Some(stop),
         resume: true,

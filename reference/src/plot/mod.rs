@@ -955,6 +955,60 @@ pub(crate) fn layout(fig: &Figure) -> Result<Scene, PlotError> {
     })
 }
 
+/// Writes `<stem>.svg` and `<stem>.png` with `figures` side by side, left to right (one panel
+/// per figure, top-aligned on white); returns both paths.
+pub fn save_row(figures: &[Figure], stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
+    let width: u32 = figures.iter().map(|f| f.width).sum();
+    let height = figures.iter().map(|f| f.height).max().unwrap_or(0);
+    let too_small = || PlotError::TooSmall {
+        width,
+        height,
+        plot_w: i64::from(width),
+        plot_h: i64::from(height),
+    };
+    let mut pm = tiny_skia::Pixmap::new(width.max(1), height.max(1)).ok_or_else(too_small)?;
+    pm.fill(tiny_skia::Color::WHITE);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" \
+         version=\"1.1\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n\
+         <rect width=\"{width}\" height=\"{height}\" fill=\"#ffffff\"/>\n"
+    );
+    let mut x0 = 0u32;
+    for (k, f) in figures.iter().enumerate() {
+        let panel = f.to_pixmap()?;
+        pm.draw_pixmap(
+            x0 as i32,
+            0,
+            panel.as_ref(),
+            &tiny_skia::PixmapPaint::default(),
+            tiny_skia::Transform::identity(),
+            None,
+        );
+        // Each panel is a nested <svg> at its offset; its clip path gets a unique id.
+        let text = f
+            .to_svg()?
+            .replacen("<svg ", &format!("<svg x=\"{x0}\" y=\"0\" "), 1)
+            .replace("\"plot-area\"", &format!("\"plot-area-{k}\""))
+            .replace("url(#plot-area)", &format!("url(#plot-area-{k})"));
+        svg.push_str(&text);
+        svg.push('\n');
+        x0 += f.width;
+    }
+    svg.push_str("</svg>\n");
+    let png = pm.encode_png().map_err(|e| PlotError::Png(e.to_string()))?;
+    let svg_path = stem.with_extension("svg");
+    let png_path = stem.with_extension("png");
+    let write = |p: &Path, bytes: &[u8]| {
+        std::fs::write(p, bytes).map_err(|source| PlotError::Io {
+            path: p.to_path_buf(),
+            source,
+        })
+    };
+    write(&svg_path, svg.as_bytes())?;
+    write(&png_path, &png)?;
+    Ok((svg_path, png_path))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,247 @@
+//! `fsi run --fork-from RUN_DIR`: a new run directory that starts from another run's last
+//! checkpoint with changed coupling or output settings.
+//!
+//! The accuracy of a coupling setting is measured on a developed periodic state; reaching one
+//! from rest costs the whole transient (FSI2: ~15 s simulated, ~20 min to ~1.5 h). A fork
+//! takes the parent's fluid and solid states as they are and continues them under the new
+//! settings, so each point of a study (`fsi sweep --from`) only pays for the seconds it
+//! measures.
+//!
+//! Only settings that do not change what the saved state *means* may differ from the parent's
+//! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap) and the run's end
+//! time and output intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
+//! would need a different state; such a difference is an error naming the key. What the
+//! coupler's own state keeps and resets is described at [`crate::fsi_run::fork_checkpoint`].
+
+use std::path::{Path, PathBuf};
+
+use fsi_cases::Case;
+use fsi_reference::RunDir;
+
+use crate::fsi_run::{ForkStart, FsiRunError, fork_checkpoint};
+
+/// Keys (or key prefixes ending in `.`) that a fork may change.
+pub const FORKABLE: &[&str] = &[
+    "coupling.",
+    "run.end_time",
+    "run.output_interval",
+    "run.probe_interval",
+    "run.checkpoint_interval",
+    "description",
+];
+
+/// The file a fork writes into its run directory: where it came from and what it reset.
+pub const FORK_FILE: &str = "fork.json";
+
+/// Errors of preparing a fork.
+#[derive(Debug, thiserror::Error)]
+pub enum ForkError {
+    /// The parent is not a usable run directory.
+    #[error("--fork-from {path}: {why}")]
+    Parent {
+        /// The parent run directory.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// A setting other than [`FORKABLE`] differs from the parent's.
+    #[error(
+        "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
+         may only change coupling.* and run.end_time/output_interval/probe_interval/\
+         checkpoint_interval (the saved state depends on everything else); start a new run \
+         for another {key}"
+    )]
+    NotForkable {
+        /// The parent run directory.
+        parent: PathBuf,
+        /// The dotted key.
+        key: String,
+        /// The parent's value.
+        old: String,
+        /// The fork's value.
+        new: String,
+    },
+    /// Creating the run directory or carrying the state over failed.
+    #[error(transparent)]
+    Run(#[from] FsiRunError),
+    /// The run directory could not be created or written.
+    #[error(transparent)]
+    RunDir(#[from] fsi_reference::RunDirError),
+}
+
+/// One setting that differs between two cases.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Change {
+    /// Dotted key, e.g. `coupling.window`.
+    pub key: String,
+    /// Value in the parent (`none` when absent).
+    pub from: String,
+    /// Value in the fork.
+    pub to: String,
+}
+
+/// Every leaf key whose value differs between `a` and `b` (as their TOML tables), sorted.
+pub fn case_changes(a: &Case, b: &Case) -> Vec<Change> {
+    let to_json = |c: &Case| serde_json::to_value(c).unwrap_or(serde_json::Value::Null);
+    let mut out = Vec::new();
+    diff("", &to_json(a), &to_json(b), &mut out);
+    out.sort_by(|x, y| x.key.cmp(&y.key));
+    out
+}
+
+fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<Change>) {
+    use serde_json::Value;
+    let key = |k: &str| {
+        if prefix.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let none = Value::Null;
+                diff(
+                    &key(k),
+                    x.get(k).unwrap_or(&none),
+                    y.get(k).unwrap_or(&none),
+                    out,
+                );
+            }
+        }
+        _ if a == b => {}
+        _ => {
+            let show = |v: &Value| match v {
+                Value::Null => "none".to_owned(),
+                v => v.to_string(),
+            };
+            out.push(Change {
+                key: prefix.to_owned(),
+                from: show(a),
+                to: show(b),
+            });
+        }
+    }
+}
+
+/// Whether a fork may change `key` ([`FORKABLE`]).
+pub fn forkable(key: &str) -> bool {
+    FORKABLE.iter().any(|k| {
+        if k.ends_with('.') {
+            key.starts_with(k)
+        } else {
+            key == *k
+        }
+    })
+}
+
+/// The parent's case (its case.toml) and the changes of `case` against it; an error names the
+/// first key that a fork may not change.
+pub fn check(parent: &Path, case: &Case) -> Result<(Case, Vec<Change>), ForkError> {
+    let file = parent.join("case.toml");
+    let parent_case = Case::load(&file, &[]).map_err(|e| ForkError::Parent {
+        path: parent.to_path_buf(),
+        why: e.to_string(),
+    })?;
+    let changes = case_changes(&parent_case, case);
+    if let Some(c) = changes.iter().find(|c| !forkable(&c.key)) {
+        return Err(ForkError::NotForkable {
+            parent: parent.to_path_buf(),
+            key: c.key.clone(),
+            old: c.from.clone(),
+            new: c.to.clone(),
+        });
+    }
+    let ckpt = crate::checkpoint::dir(parent).join(crate::checkpoint::COUPLER_FILE);
+    if !ckpt.is_file() {
+        return Err(ForkError::Parent {
+            path: parent.to_path_buf(),
+            why: format!(
+                "no checkpoint {} (a coupled run with run.checkpoint_interval > 0 writes one)",
+                ckpt.display()
+            ),
+        });
+    }
+    Ok((parent_case, changes))
+}
+
+/// What [`prepare`] made.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Fork {
+    /// The parent run directory.
+    pub parent: PathBuf,
+    /// The settings that differ from the parent's.
+    pub changes: Vec<Change>,
+    /// What was carried over and reset.
+    pub start: ForkStart,
+}
+
+/// Creates the run directory `out` for `case`, forked from `parent`'s last checkpoint, and
+/// writes `out/fork.json`; run it afterwards as a resumed run.
+pub fn prepare(parent: &Path, case: &Case, out: &Path) -> Result<(RunDir, Fork), ForkError> {
+    let (parent_case, changes) = check(parent, case)?;
+    let run_dir = RunDir::create(out)?;
+    run_dir.write_case(&case.to_toml_string())?;
+    let start = fork_checkpoint(parent, &parent_case, case, &run_dir)?;
+    let fork = Fork {
+        parent: parent.to_path_buf(),
+        changes,
+        start,
+    };
+    let text = serde_json::to_string_pretty(&fork).unwrap_or_default();
+    let path = run_dir.file(FORK_FILE);
+    std::fs::write(&path, text + "\n").map_err(|source| {
+        ForkError::RunDir(fsi_reference::RunDirError::Io {
+            action: "writing",
+            path: path.clone(),
+            source,
+        })
+    })?;
+    Ok((run_dir, fork))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fsi2(set: &[&str]) -> Case {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/fsi2.toml");
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        Case::load(&path, &set).unwrap()
+    }
+
+    #[test]
+    fn changes_name_every_differing_leaf() {
+        let a = fsi2(&[]);
+        let b = fsi2(&["coupling.window=0.002", "fluid.dx=0.005"]);
+        let keys: Vec<String> = case_changes(&a, &b).into_iter().map(|c| c.key).collect();
+        assert_eq!(keys, ["coupling.window", "fluid.dx"]);
+        assert!(case_changes(&a, &a).is_empty());
+    }
+
+    #[test]
+    fn only_coupling_and_output_keys_are_forkable() {
+        for k in [
+            "coupling.window",
+            "coupling.scheme",
+            "run.end_time",
+            "run.probe_interval",
+        ] {
+            assert!(forkable(k), "{k}");
+        }
+        for k in [
+            "fluid.dx",
+            "solid.model",
+            "solid.density",
+            "run.probes",
+            "name",
+            "couplingx",
+        ] {
+            assert!(!forkable(k), "{k}");
+        }
+    }
+}
