@@ -389,7 +389,7 @@ pub struct Row {
     pub it_max: u64,
     /// Windows accepted at the cap unconverged.
     pub unconverged: u64,
-    /// Fluid time steps of this run.
+    /// Fluid time steps of this run (0 where the summary has none, e.g. a failed run).
     pub fluid_steps: u64,
     /// Relative errors against Featflow (see [`METRICS`]); NaN if not measured.
     pub errors: [f64; 3],
@@ -728,7 +728,11 @@ pub fn markdown(rows: &[Row]) -> String {
             f(r.transport_s, 0),
             f(r.it_mean, 2),
             r.it_max,
-            r.fluid_steps,
+            if r.fluid_steps == 0 && r.status != "ok" {
+                String::new()
+            } else {
+                r.fluid_steps.to_string()
+            },
             f(r.coupling_cost(), 0),
             f(r.subiteration_cost(), 0),
             pct(r.errors[0]),
@@ -778,7 +782,7 @@ pub fn plot(rows: &[Row], stem: &Path) -> Result<(), fsi_reference::plot::PlotEr
             (a.0.min(p.0), a.1.max(p.0))
         });
         let y1 = pts.iter().fold(0.0f64, |a, p| a.max(p.1));
-        let (x0, x1) = (0.0f64.min(x0), x1 * 1.1 + 1e-9);
+        let (x0, x1) = (0.9 * x0, x1 * 1.1 + 1e-9);
         let y1 = y1 * 1.15 + 1e-9;
         fig.x_range = Some((x0, x1));
         fig.y_range = Some((0.0, y1));
