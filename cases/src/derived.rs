@@ -226,8 +226,9 @@ pub struct Derived {
     /// FEM degrees of freedom 2 (2nx + 1)(2ny + 1) of the Q2 plate mesh (elastic plate solved
     /// with `model = "fem"`).
     pub solid_dofs: Option<usize>,
-    /// SPH-solid particles in the free part of the plate: n · ⌈length / (thickness / n)⌉, n =
-    /// particles_across (elastic plate solved with `model = "sph"`; clamp particles extra).
+    /// SPH-solid particles of the plate: n · (round(length / Δx) + 1) with Δx = thickness /
+    /// (n − 1) (outer rows on the surfaces), n = particles_across (elastic plate solved with
+    /// `model = "sph"`); 355 for the default n = 5.
     pub solid_particles: Option<usize>,
     /// Plane-strain P-wave speed of the solid, m/s (solid).
     pub solid_wave_speed: Option<f64>,
@@ -329,9 +330,11 @@ impl Case {
             (Some(s), Some(p)) if elastic_plate => match s.model {
                 SolidModel::Fem => (Some(2 * (2 * s.fem.nx + 1) * (2 * s.fem.ny + 1)), None),
                 SolidModel::Sph => {
-                    let n = s.sph.particles_across.max(1);
-                    let spacing = p.thickness / n as f64;
-                    (None, Some(n * (p.length / spacing).ceil() as usize))
+                    // Outer rows on the surfaces: spacing t/(n − 1), columns from the
+                    // clamp arc to the tip inclusive.
+                    let n = s.sph.particles_across.max(2);
+                    let spacing = p.thickness / (n - 1) as f64;
+                    (None, Some(n * ((p.length / spacing).round() as usize + 1)))
                 }
             },
             _ => (None, None),

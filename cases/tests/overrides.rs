@@ -73,7 +73,9 @@ fn valid_overrides_are_applied() {
     // The SPH solid now reports particles instead of dofs.
     let d = case.derived();
     assert_eq!(d.solid_dofs, None);
-    assert_eq!(d.solid_particles, Some(5 * 88)); // 5 across, ceil(0.35 / 0.004) = 88 along
+    // 5 across with the outer rows on the surfaces: Δx = 0.02 / 4 = 0.005, 0.35 / 0.005 + 1 = 71
+    // columns, as the TLSPH plate builds it (355 particles in its runs).
+    assert_eq!(d.solid_particles, Some(5 * 71));
 }
 
 #[test]

@@ -386,10 +386,16 @@ fn couple(
     link.call(solid.name(), &Command::Setup, &points, &mut solid_setup)
         .map_err(transport("setup of the solid"))?;
     let n = points.len() / 2;
-    let dofs = solid_setup.first().copied().unwrap_or(0.0) as u64;
+    let solid_size = solid_setup.first().copied().unwrap_or(0.0) as u64;
+    // The solid's setup reply leads with its size: free dofs of the FEM plate, particles of
+    // the SPH plate.
+    let solid_unit = match case.solid.as_ref().map(|s| s.model) {
+        Some(fsi_cases::SolidModel::Sph) => "solid particles",
+        _ => "solid dofs",
+    };
     log.from(
         "fsi",
-        &format!("{n} interface points, {dofs} solid dofs, window {window} s"),
+        &format!("{n} interface points, {solid_size} {solid_unit}, window {window} s"),
     )
     .map_err(|e| plain(e.into()))?;
 
@@ -620,7 +626,8 @@ fn couple(
         dx: case.fluid.as_ref().map_or(0.0, |fl| fl.dx),
         steps: f.get(1).copied().unwrap_or(st.fluid_steps as f64) as u64,
     });
-    summary.solid = Some(solid.solid_summary(s.first().copied().unwrap_or(dofs as f64) as u64));
+    summary.solid =
+        Some(solid.solid_summary(s.first().copied().unwrap_or(solid_size as f64) as u64));
     summary.coupling = Some(coupling_summary(case, &scheme));
     let wall = start.elapsed();
     summary.wall_time_s = wall_before + wall.as_secs_f64();

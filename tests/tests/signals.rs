@@ -1,4 +1,4 @@
-//! SIGINT/SIGTERM: `fsi run` stops all processes cleanly. A coupled run finishes its current
+//! SIGINT/SIGTERM/SIGHUP: `fsi run` stops all processes cleanly. A coupled run finishes its current
 //! window, writes a checkpoint, lets both participants finish, writes `summary.json` with
 //! status "interrupted" and exits with 130 and the command that resumes it; nothing is left
 //! behind (processes, shared memory). The terminal's Ctrl-C reaches the whole foreground
@@ -192,11 +192,22 @@ fn ctrl_c_stops_a_coupled_run_with_a_checkpoint_and_the_resumed_run_matches() {
 
 #[test]
 fn sigterm_to_fsi_alone_stops_the_coupled_run_cleanly() {
-    let out = scratch_dir("sigterm").join("run");
+    signal_to_fsi_alone_stops_the_coupled_run_cleanly("-TERM", "sigterm");
+}
+
+/// SIGHUP (the terminal closed) is handled like SIGTERM when it is not ignored (the test
+/// harness does not ignore it; under `nohup` it stays ignored, see coupler/src/signals.rs).
+#[test]
+fn sighup_to_fsi_alone_stops_the_coupled_run_cleanly() {
+    signal_to_fsi_alone_stops_the_coupled_run_cleanly("-HUP", "sighup");
+}
+
+fn signal_to_fsi_alone_stops_the_coupled_run_cleanly(sig: &str, name: &str) {
+    let out = scratch_dir(name).join("run");
     let args = coupled_args(&out);
     let mut child = start(&args.iter().map(String::as_str).collect::<Vec<_>>());
     wait_for_rows(&mut child, &out.join("probes.csv"), 3);
-    signal(&child.id().to_string(), "-TERM");
+    signal(&child.id().to_string(), sig);
     let (code, said) = wait_exit(child, Duration::from_secs(30));
     assert_eq!(code, Some(130), "{said}");
     assert_eq!(read_summary(&out)["status"], "interrupted");
