@@ -144,7 +144,11 @@ impl PlateMesh {
             if xi[0].abs() > 3.0 || xi[1].abs() > 3.0 {
                 return None;
             }
-            if d0.abs().max(d1.abs()) < 1e-14 {
+            // Converged when the Newton update is at the round-off of ξ: the residual's
+            // round-off (~1e-17 m) over the element's half-size (~3e-3 m on the default mesh)
+            // keeps |δξ| near 1e-14, so a 1e-14 test rejected some interior points. 1e-12 in ξ
+            // is 1e-15 m or less in x here.
+            if d0.abs().max(d1.abs()) < 1e-12 {
                 let limit = 1.0 + LOCATE_TOLERANCE;
                 if xi[0].abs() <= limit && xi[1].abs() <= limit {
                     return Some([xi[0].clamp(-1.0, 1.0), xi[1].clamp(-1.0, 1.0)]);
@@ -233,5 +237,39 @@ mod tests {
         assert!(m.locate([0.45, 0.2105]).is_none());
         assert!(m.locate([0.61, 0.2]).is_none());
         assert!(m.locate([0.2495, 0.2]).is_none()); // inside the cylinder
+    }
+
+    #[test]
+    fn every_interior_point_of_the_default_mesh_is_located() {
+        // A lattice of points strictly inside the free plate (x from the clamp arc
+        // 0.2 + sqrt(r² − (y − 0.2)²) to the tip, |y − 0.2| < 0.01), on the default 60 × 2 and
+        // a fine 320 × 16 mesh: each must be found, and map back to itself.
+        for (nx, ny) in [(60, 2), (320, 16)] {
+            let m = mesh(nx, ny);
+            let mut missed = Vec::new();
+            for j in 1..20 {
+                let y = 0.19 + 0.02 * j as f64 / 20.0;
+                let x_arc = 0.2 + (0.05f64.powi(2) - (y - 0.2).powi(2)).sqrt();
+                for i in 1..400 {
+                    let x = [x_arc + (0.6 - x_arc) * i as f64 / 400.0, y];
+                    match m.locate(x) {
+                        Some((e, xi)) => {
+                            let back = m.map(e, xi);
+                            assert!(
+                                (back[0] - x[0]).abs() < 1e-13 && (back[1] - x[1]).abs() < 1e-13,
+                                "{x:?} -> {back:?}"
+                            );
+                        }
+                        None => missed.push(x),
+                    }
+                }
+            }
+            assert!(
+                missed.is_empty(),
+                "{nx} x {ny}: {} missed, e.g. {:?}",
+                missed.len(),
+                missed.first()
+            );
+        }
     }
 }
