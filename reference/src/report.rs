@@ -67,6 +67,11 @@ pub struct MeasureOptions {
     /// Trailing fraction of the run's time span over which a steady value is averaged, in
     /// (0, 1]. Default 0.1 (the last 10 %).
     pub steady_window_fraction: f64,
+    /// Length of that trailing window [s], replacing the fraction when set. [`report_with`]
+    /// sets it to the steady criterion's span S when the run stopped because it had settled
+    /// (summary.json `stopped_early.span_s`), so the reported value is the mean over the last
+    /// span the criterion accepted. Default `None`.
+    pub steady_window_s: Option<f64>,
     /// The low-pass of drag and lift before a periodic analysis ([`crate::force_filter`]).
     pub force_filter: ForceFilterOptions,
 }
@@ -77,6 +82,7 @@ impl Default for MeasureOptions {
             kind: KindChoice::Auto,
             period: PeriodOptions::default(),
             steady_window_fraction: 0.1,
+            steady_window_s: None,
             force_filter: ForceFilterOptions::default(),
         }
     }
@@ -368,7 +374,11 @@ fn measure_one(
                 // A static solve writes one row: its value is the settled value.
                 r.measured = Some(Measured::Steady(r.series.y[0]));
             } else {
-                let w = opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * r.series.span();
+                let span = r.series.span();
+                let w = match opts.steady_window_s {
+                    Some(w) if w > 0.0 => w.min(span),
+                    _ => opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * span,
+                };
                 match analysis::settled(&r.series, w) {
                     Ok(s) => {
                         r.measured = Some(Measured::Steady(s.value));
@@ -548,7 +558,18 @@ pub fn report_with(run_dir: &Path, opts: &ReportOptions) -> Result<ReportOutcome
         path: probes_path.clone(),
         source,
     })?;
-    let m = Measurements::from_probes(&probes, &case, &opts.measure);
+    // A run stopped by its steady criterion: its value is the mean over the criterion's last
+    // span, not over a fraction of the run.
+    let mut measure = opts.measure;
+    if measure.steady_window_s.is_none() {
+        measure.steady_window_s = existing
+            .as_ref()
+            .and_then(|v| v.get("stopped_early"))
+            .filter(|s| s.get("reason").and_then(Value::as_str) == Some("steady"))
+            .and_then(|s| s.get("span_s"))
+            .and_then(Value::as_f64);
+    }
+    let m = Measurements::from_probes(&probes, &case, &measure);
 
     // summary.json: replace the measured keys, keep everything else.
     let mut obj = match existing {
@@ -1435,6 +1456,38 @@ mod tests {
         assert_eq!(
             forced.get(Quantity::Drag).unwrap().measured,
             Some(Measured::Steady(1.0))
+        );
+    }
+
+    #[test]
+    fn a_steady_window_in_seconds_replaces_the_fraction() {
+        // drag = 10 for t < 9, 20 after, over t in [0, 10]: the last 10 % (1 s) sees 20 only,
+        // a 2 s window the mean 15.
+        let csv = std::iter::once("t,ux_A,uy_A,drag,lift".to_string())
+            .chain((0..=1000).map(|i| {
+                let t = i as f64 * 0.01;
+                let d = if t < 9.0 { 10.0 } else { 20.0 };
+                format!("{t},0,0,{d},0")
+            }))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let steady = |w: Option<f64>| {
+            let opts = MeasureOptions {
+                kind: KindChoice::Steady,
+                steady_window_s: w,
+                ..Default::default()
+            };
+            let m = Measurements::from_probes_csv(&csv, "cfd1", &opts).unwrap();
+            match m.get(Quantity::Drag).unwrap().measured {
+                Some(Measured::Steady(v)) => v,
+                ref other => panic!("{other:?}"),
+            }
+        };
+        assert!((steady(None) - 20.0).abs() < 1e-9);
+        assert!(
+            (steady(Some(2.0)) - 15.0).abs() < 0.1,
+            "{}",
+            steady(Some(2.0))
         );
     }
 }
