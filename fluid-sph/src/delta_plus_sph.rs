@@ -18,7 +18,7 @@ use crate::density_diffusion as dd;
 use crate::dummy_walls;
 use crate::kernel::Kernel;
 use crate::morris_viscosity;
-use crate::particle_shifting;
+use crate::particle_shifting::{self, AntiClumpingPower};
 use crate::scene::ParticleKind;
 use crate::tensile_instability_control::pressure_pair;
 use rayon::prelude::*;
@@ -320,6 +320,36 @@ impl<K: Kernel> View<'_, K> {
         norms: &mut [[f64; 2]],
         wall_normal: &mut [[f64; 2]],
     ) {
+        match self.c.shifting {
+            Some((_, 4, _)) => self.continuity_with(
+                particle_shifting::Fourth,
+                grad_rho,
+                drho,
+                shift_sum,
+                norms,
+                wall_normal,
+            ),
+            s => self.continuity_with(
+                particle_shifting::IntegerPower(s.map_or(0, |s| s.1)),
+                grad_rho,
+                drho,
+                shift_sum,
+                norms,
+                wall_normal,
+            ),
+        }
+    }
+
+    /// [`Self::continuity`] with the anti-clumping power fixed by type.
+    fn continuity_with<P: AntiClumpingPower>(
+        &self,
+        power: P,
+        grad_rho: Option<&[[f64; 2]]>,
+        drho: &mut [f64],
+        shift_sum: &mut [[f64; 2]],
+        norms: &mut [[f64; 2]],
+        wall_normal: &mut [[f64; 2]],
+    ) {
         let support2 = self.kernel.support_radius().powi(2);
         let c = self.c;
         drho.par_iter_mut()
@@ -383,8 +413,9 @@ impl<K: Kernel> View<'_, K> {
                                 }
                             }
                             d += t;
-                            if let Some((rr_w, n, inv_wdx)) = c.shifting {
-                                let ww = particle_shifting::weight(wk, inv_wdx, rr_w, n) * w;
+                            if let Some((rr_w, _, inv_wdx)) = c.shifting {
+                                let ww =
+                                    particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
                                 sh[0] += ww * dx;
                                 sh[1] += ww * dy;
                             }
@@ -410,8 +441,9 @@ impl<K: Kernel> View<'_, K> {
                                 * rhoi
                                 * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy)
                                 * w;
-                            if let Some((rr_w, n, inv_wdx)) = c.shifting {
-                                let ww = particle_shifting::weight(wk, inv_wdx, rr_w, n) * w;
+                            if let Some((rr_w, _, inv_wdx)) = c.shifting {
+                                let ww =
+                                    particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
                                 sh[0] += ww * dx;
                                 sh[1] += ww * dy;
                             }
