@@ -97,8 +97,25 @@ struct Scratch {
     cells: Vec<u32>,
     order: Vec<u32>,
     tmp2: Vec<[f64; 2]>,
-    tmp1: Vec<f64>,
     wall_normal: Vec<[f64; 2]>,
+    /// Second buffers of the moving particles' arrays, filled by the sort's permutation.
+    reordered: Reordered,
+}
+
+/// The per-particle arrays of the moving particles that the counting sort permutes, as a
+/// second buffer: the sort writes all of them in one parallel pass (one fork–join instead of
+/// one per array) and swaps them with the state's. The capacities persist between steps.
+#[derive(Default)]
+struct Reordered {
+    pos: Vec<[f64; 2]>,
+    vel: Vec<[f64; 2]>,
+    shift_vel: Vec<[f64; 2]>,
+    rho: Vec<f64>,
+    drho: Vec<f64>,
+    visc_norm: Vec<f64>,
+    grad_norm: Vec<f64>,
+    kind: Vec<ParticleKind>,
+    cell_of: Vec<u32>,
 }
 
 /// CPU time of the calling worker thread spent in each part of the step since the timing
@@ -536,27 +553,56 @@ impl<K: Kernel> FluidSolver<K> {
             });
         }
         st.cells.sort(&sc.cells, &mut sc.order);
+        // all arrays in one parallel pass: out[new] = src[order[new]]
         let order = &sc.order;
-        permute(&st.pos, order, &mut sc.tmp2);
-        std::mem::swap(&mut st.pos, &mut sc.tmp2);
-        permute(&st.vel, order, &mut sc.tmp2);
-        std::mem::swap(&mut st.vel, &mut sc.tmp2);
-        permute(&st.shift_vel, order, &mut sc.tmp2);
-        std::mem::swap(&mut st.shift_vel, &mut sc.tmp2);
-        permute(&st.rho, order, &mut sc.tmp1);
-        std::mem::swap(&mut st.rho, &mut sc.tmp1);
-        permute(&st.drho, order, &mut sc.tmp1);
-        std::mem::swap(&mut st.drho, &mut sc.tmp1);
-        permute(&st.visc_norm, order, &mut sc.tmp1);
-        std::mem::swap(&mut st.visc_norm, &mut sc.tmp1);
-        permute(&st.grad_norm, order, &mut sc.tmp1);
-        std::mem::swap(&mut st.grad_norm, &mut sc.tmp1);
-        let mut kind = Vec::with_capacity(order.len());
-        kind.extend(order.iter().map(|&o| st.kind[o as usize]));
-        st.kind = kind;
-        st.cell_of.clear();
-        st.cell_of
-            .extend(order.iter().map(|&o| sc.cells[o as usize]));
+        let cells = &sc.cells;
+        let b = &mut sc.reordered;
+        let m = order.len();
+        // the buffers hold the previous step's arrays, so this writes only a short tail
+        b.pos.resize(m, [0.0; 2]);
+        b.vel.resize(m, [0.0; 2]);
+        b.shift_vel.resize(m, [0.0; 2]);
+        b.rho.resize(m, 0.0);
+        b.drho.resize(m, 0.0);
+        b.visc_norm.resize(m, 0.0);
+        b.grad_norm.resize(m, 0.0);
+        b.kind.resize(m, ParticleKind::Fluid);
+        b.cell_of.resize(m, 0);
+        (
+            b.pos.par_iter_mut(),
+            b.vel.par_iter_mut(),
+            b.shift_vel.par_iter_mut(),
+            b.rho.par_iter_mut(),
+            b.drho.par_iter_mut(),
+            b.visc_norm.par_iter_mut(),
+            b.grad_norm.par_iter_mut(),
+            b.kind.par_iter_mut(),
+            b.cell_of.par_iter_mut(),
+            order.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(4096)
+            .for_each(|(x, v, sv, r, dr, vn, gn, k, co, &o)| {
+                let o = o as usize;
+                *x = st.pos[o];
+                *v = st.vel[o];
+                *sv = st.shift_vel[o];
+                *r = st.rho[o];
+                *dr = st.drho[o];
+                *vn = st.visc_norm[o];
+                *gn = st.grad_norm[o];
+                *k = st.kind[o];
+                *co = cells[o];
+            });
+        std::mem::swap(&mut st.pos, &mut b.pos);
+        std::mem::swap(&mut st.vel, &mut b.vel);
+        std::mem::swap(&mut st.shift_vel, &mut b.shift_vel);
+        std::mem::swap(&mut st.rho, &mut b.rho);
+        std::mem::swap(&mut st.drho, &mut b.drho);
+        std::mem::swap(&mut st.visc_norm, &mut b.visc_norm);
+        std::mem::swap(&mut st.grad_norm, &mut b.grad_norm);
+        std::mem::swap(&mut st.kind, &mut b.kind);
+        std::mem::swap(&mut st.cell_of, &mut b.cell_of);
     }
 
     /// Zeroth-order (Shepard) extrapolation into the buffers from ghost points mirrored across
@@ -706,15 +752,16 @@ impl<K: Kernel> FluidSolver<K> {
         let m = self.mass;
         let sc = &mut self.scratch;
         let rho = &self.state.rho;
-        sc.p.clear();
-        sc.p.par_extend(
-            rho.par_iter()
-                .with_min_len(4096)
-                .map(|&r| c0sq * (r - rho0)),
-        );
-        sc.vol.clear();
-        sc.vol
-            .par_extend(rho.par_iter().with_min_len(4096).map(|&r| m / r));
+        sc.p.resize(rho.len(), 0.0);
+        sc.vol.resize(rho.len(), 0.0);
+        sc.p.par_iter_mut()
+            .zip(sc.vol.par_iter_mut())
+            .zip(rho.par_iter())
+            .with_min_len(4096)
+            .for_each(|((p, v), &r)| {
+                *p = c0sq * (r - rho0);
+                *v = m / r;
+            });
     }
 
     fn drift(&mut self, half_dt: f64) {
@@ -750,16 +797,21 @@ impl<K: Kernel> FluidSolver<K> {
         let mut lap = Lap::new(self.timing);
         let mut tm = self.times;
         tm.steps += 1;
-        // 1. half density step, half drift
+        // 1. half density step and half drift, in one pass
         {
+            let grid = self.state.cells.grid.clone();
             let st = &mut self.state;
             st.rho
                 .par_iter_mut()
                 .zip(st.drho.par_iter())
+                .zip(st.pos.par_iter_mut())
+                .zip(st.vel.par_iter())
                 .with_min_len(4096)
-                .for_each(|(r, d)| *r += half * d);
+                .for_each(|(((r, d), x), v)| {
+                    *r += half * d;
+                    *x = grid.wrap([x[0] + half * v[0], x[1] + half * v[1]]);
+                });
         }
-        self.drift(half);
         if self
             .driven
             .apply(&mut self.state, &self.body_ranges, t0 + half)
@@ -816,33 +868,26 @@ impl<K: Kernel> FluidSolver<K> {
             let st = &mut self.state;
             let kind = &st.kind;
             let pos = &st.pos;
-            st.vel
+            // kick and the largest fluid acceleration in one pass
+            st.max_acc = st
+                .vel
                 .par_iter_mut()
                 .zip(acc.par_iter())
                 .enumerate()
                 .with_min_len(4096)
-                .for_each(|(i, (v, a))| match kind[i] {
+                .map(|(i, (v, a))| match kind[i] {
                     ParticleKind::Fluid => {
                         v[0] += dt * a[0];
                         v[1] += dt * a[1];
+                        a[0] * a[0] + a[1] * a[1]
                     }
                     ParticleKind::Inflow => {
                         if let Some(inf) = inflow {
                             *v = [inf.velocity(pos[i][1], t1), 0.0];
                         }
-                    }
-                    ParticleKind::Outflow => {}
-                });
-            st.max_acc = acc
-                .par_iter()
-                .zip(kind.par_iter())
-                .with_min_len(4096)
-                .map(|(a, &k)| {
-                    if k == ParticleKind::Fluid {
-                        a[0] * a[0] + a[1] * a[1]
-                    } else {
                         0.0
                     }
+                    ParticleKind::Outflow => 0.0,
                 })
                 .reduce(|| 0.0, f64::max)
                 .sqrt();
@@ -883,72 +928,70 @@ impl<K: Kernel> FluidSolver<K> {
             self.scratch.grad_rho = g;
         }
         self.state.drho = drho;
-        self.state.grad_norm.clear();
-        self.state.grad_norm.extend(norm.iter().map(|x| x[0]));
-        self.state.visc_norm.clear();
-        self.state.visc_norm.extend(norm.iter().map(|x| x[1]));
-        self.scratch.tmp2 = norm;
         lap.lap(&mut tm.continuity);
+        // density update, normalisation factors, shift and the speed maximum in one pass
         {
             let h = self.kernel.smoothing_length();
-            let shifting = self.params.shifting;
             let dxp = self.params.dx;
             let u_ref = self.params.u_ref;
             let open = self.open;
             let grid = self.state.cells.grid.clone();
+            let shifting = self.params.shifting.map(|s| {
+                (
+                    s.coefficient * dt * u_ref * (2.0 * h).powi(2) / (2.0 * dxp),
+                    s.max_shift_over_dx * dxp,
+                    if s.volume_consistent { 1.0 / dt } else { 0.0 },
+                    s.tangential_at_walls,
+                )
+            });
+            let margin = 2.0 * h;
+            let wall_normal = &self.scratch.wall_normal;
             let st = &mut self.state;
-            let kind = &st.kind;
-            let drho = &st.drho;
-            st.rho
-                .par_iter_mut()
-                .zip(drho.par_iter())
+            st.grad_norm.resize(n, 1.0);
+            st.visc_norm.resize(n, 1.0);
+            st.max_speed = (
+                st.rho.par_iter_mut(),
+                st.pos.par_iter_mut(),
+                st.shift_vel.par_iter_mut(),
+                st.grad_norm.par_iter_mut(),
+                st.visc_norm.par_iter_mut(),
+                st.drho.par_iter(),
+                shift.par_iter(),
+                norm.par_iter(),
+                st.vel.par_iter(),
+                st.kind.par_iter(),
+                wall_normal.par_iter(),
+            )
+                .into_par_iter()
                 .with_min_len(4096)
-                .for_each(|(r, d)| *r += half * d);
-            if let Some(s) = shifting {
-                let c = s.coefficient * dt * u_ref * (2.0 * h).powi(2) / (2.0 * dxp);
-                let max_shift = s.max_shift_over_dx * dxp;
-                let margin = 2.0 * h;
-                let wall_normal = &self.scratch.wall_normal;
-                let inv_dt = if s.volume_consistent { 1.0 / dt } else { 0.0 };
-                let tangential = s.tangential_at_walls;
-                st.pos
-                    .par_iter_mut()
-                    .zip(st.shift_vel.par_iter_mut())
-                    .zip(shift.par_iter())
-                    .enumerate()
-                    .with_min_len(4096)
-                    .for_each(|(i, ((x, du), sum))| {
+                .map(|(r, x, du, gn, vn, d, sum, nm, v, kind, wn)| {
+                    *r += half * d;
+                    *gn = nm[0];
+                    *vn = nm[1];
+                    if let Some((c, max_shift, inv_dt, tangential)) = shifting {
                         *du = [0.0; 2];
-                        if kind[i] != ParticleKind::Fluid {
-                            return;
-                        }
                         // Not within 2h of the inlet, where a shift upstream would delete the
                         // particle as backflow and the inflow buffer is a lattice anyway. Up to
                         // the outlet interface it is applied (the outflow buffer completes the
                         // support): without it, the slow particles beside a wall drifted
                         // unshifted through the last 2h for ~0.2 s and reached the wall surface
                         // (FSI2, CFD3 blow-ups at the outlet corners).
-                        if let Some(ob) = open
-                            && x[0] < ob.inlet_x + margin
-                        {
-                            return;
+                        let near_inlet = open.is_some_and(|ob| x[0] < ob.inlet_x + margin);
+                        if *kind == ParticleKind::Fluid && !near_inlet {
+                            let mut d = particle_shifting::shift(*sum, c, max_shift);
+                            if tangential {
+                                d = particle_shifting::tangential(d, *wn);
+                            }
+                            *du = [d[0] * inv_dt, d[1] * inv_dt];
+                            *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
                         }
-                        let mut d = particle_shifting::shift(*sum, c, max_shift);
-                        if tangential {
-                            d = particle_shifting::tangential(d, wall_normal[i]);
-                        }
-                        *du = [d[0] * inv_dt, d[1] * inv_dt];
-                        *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
-                    });
-            }
-            st.max_speed = st
-                .vel
-                .par_iter()
-                .with_min_len(4096)
-                .map(|v| v[0] * v[0] + v[1] * v[1])
+                    }
+                    v[0] * v[0] + v[1] * v[1]
+                })
                 .reduce(|| 0.0, f64::max)
                 .sqrt();
         }
+        self.scratch.tmp2 = norm;
         self.scratch.shift = shift;
         lap.lap(&mut tm.shift);
         self.state.t = t1;
@@ -1221,7 +1264,15 @@ impl<K: Kernel> FluidSolver<K> {
             + b(&sc.cells, sc.cells.capacity())
             + b(&sc.order, sc.order.capacity())
             + b(&sc.tmp2, sc.tmp2.capacity())
-            + b(&sc.tmp1, sc.tmp1.capacity())
+            + b(&sc.reordered.pos, sc.reordered.pos.capacity())
+            + b(&sc.reordered.vel, sc.reordered.vel.capacity())
+            + b(&sc.reordered.shift_vel, sc.reordered.shift_vel.capacity())
+            + b(&sc.reordered.rho, sc.reordered.rho.capacity())
+            + b(&sc.reordered.drho, sc.reordered.drho.capacity())
+            + b(&sc.reordered.visc_norm, sc.reordered.visc_norm.capacity())
+            + b(&sc.reordered.grad_norm, sc.reordered.grad_norm.capacity())
+            + b(&sc.reordered.kind, sc.reordered.kind.capacity())
+            + b(&sc.reordered.cell_of, sc.reordered.cell_of.capacity())
             + b(&sc.wall_normal, sc.wall_normal.capacity())
     }
 }
