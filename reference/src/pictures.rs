@@ -4,8 +4,9 @@
 //! around the cylinder and the deformed plate, here the fluid's vorticity and the plate's
 //! Cauchy stress σ11, at the phases 0, 1/4, 1/2 and 3/4 of the last full period of u_y(A).
 //!
-//! * Snapshots: `vtk/fluid.pvd` (particles: `vorticity`) and `vtk/plate.pvd` (Q2 plate in the
-//!   current configuration: `sigma_xx`), paired by time ([`list_snapshots`]).
+//! * Snapshots: `vtk/fluid.pvd` (particles: `vorticity`) and `vtk/plate.pvd` (Q2 plate, or the
+//!   SPH plate's particles as vertex cells with `volume`, in the current configuration:
+//!   `sigma_xx`), paired by time ([`list_snapshots`]).
 //! * Phases ([`pick_phases`]): the targets t = t₀ + φT of the last full u_y(A) cycle whose four
 //!   targets lie within the snapshots' time range (so a run whose last snapshots stop before
 //!   the probes' last cycle falls back to an earlier cycle); each target takes the nearest
@@ -24,7 +25,8 @@
 //!   shape functions, coloured by σ11 interpolated the same way (purple–white–orange,
 //!   [`Colormap::PurpleOrange`], symmetric limits ±L_σ, L_σ the
 //!   [`PictureParams::sigma_quantile`] of the nodal |σ11| over the four snapshots, rounded up),
-//!   and outlined along the mesh boundary.
+//!   and outlined along the mesh boundary. An SPH plate is drawn as one disc per particle,
+//!   radius 0.8 × the median √V, in the same colours.
 //! * Geometry from the run's case.toml: the channel walls, the cylinder (grey), the view
 //!   [`PictureParams::view`]; colour bars with labelled values; a title with the time and
 //!   phase. Drawn with tiny-skia and the built-in bitmap font ([`crate::plot::font`]).
@@ -302,8 +304,13 @@ pub struct Plate {
     pub nodes: Vec<[f64; 2]>,
     /// Nodal σ11 [Pa].
     pub sigma_xx: Vec<f64>,
-    /// Elements: 9 node indices each, in VTK_BIQUADRATIC_QUAD order.
+    /// Elements: 9 node indices each, in VTK_BIQUADRATIC_QUAD order (FEM plate; empty for a
+    /// particle plate).
     pub elements: Vec<[usize; 9]>,
+    /// Particle plate (SPH solid, one vertex cell per particle): the radius of the disc drawn
+    /// for each node, r = 0.8 × the median of √V over the particles' `volume` V [m], so that
+    /// neighbouring discs overlap into a band. Empty for an element plate.
+    pub particle_radii: Vec<f64>,
 }
 
 impl Frame {
@@ -317,6 +324,28 @@ impl Frame {
                 let d = read_vtk(p)?;
                 let sigma_xx = d.scalar("sigma_xx", p)?.to_vec();
                 let cells = d.cells(p)?;
+                if !cells.is_empty() && cells.iter().all(|c| c.len() == 1) {
+                    // A particle plate (vertex cells): discs sized by the particle volume.
+                    // One radius for all: the surface rows carry smaller volumes (quadrature
+                    // weights), which would leave gaps along the edges.
+                    let mut spacing: Vec<f64> = d
+                        .scalar("volume", p)?
+                        .iter()
+                        .map(|v| v.max(0.0).sqrt())
+                        .collect();
+                    let r = 0.8 * quantile_of(&mut spacing, 0.5);
+                    let particle_radii = vec![r; spacing.len()];
+                    return Ok(Frame {
+                        points: fluid.points,
+                        vorticity,
+                        plate: Some(Plate {
+                            nodes: d.points,
+                            sigma_xx,
+                            elements: Vec::new(),
+                            particle_radii,
+                        }),
+                    });
+                }
                 let mut elements = Vec::with_capacity(cells.len());
                 for (k, c) in cells.iter().enumerate() {
                     let ty = d.types.get(k).copied().unwrap_or(0);
@@ -343,6 +372,7 @@ impl Frame {
                     nodes: d.points,
                     sigma_xx,
                     elements,
+                    particle_radii: Vec::new(),
                 })
             }
         };
@@ -661,8 +691,30 @@ pub fn render_frame(
         );
     }
 
+    // Particle plate: discs coloured by σ11.
+    if let Some(plate) = frame.plate.as_ref().filter(|p| p.elements.is_empty()) {
+        for ((x, sigma), r) in plate
+            .nodes
+            .iter()
+            .zip(&plate.sigma_xx)
+            .zip(&plate.particle_radii)
+        {
+            let c = Colormap::PurpleOrange.color(0.5 + 0.5 * sigma / lim.sigma);
+            let radius = ((r / d) as f32).max(0.75);
+            if let Some(disc) = PathBuilder::from_circle(sx(x[0]), sy(x[1]), radius) {
+                pm.fill_path(
+                    &disc,
+                    &paint(c, true),
+                    FillRule::Winding,
+                    Transform::identity(),
+                    Some(&clip),
+                );
+            }
+        }
+    }
+
     // Plate: sub-quadrilaterals coloured by σ11, then the mesh boundary.
-    if let Some(plate) = &frame.plate {
+    if let Some(plate) = frame.plate.as_ref().filter(|p| !p.elements.is_empty()) {
         let n = params.plate_subdivisions.max(1);
         let step = 2.0 / n as f64;
         for e in &plate.elements {
