@@ -295,7 +295,7 @@ impl Measurements {
             } else {
                 json!({ "error": q.error.clone().unwrap_or_default() })
             };
-            per.insert(q.quantity.column().to_string(), v);
+            per.insert(q.quantity.column().to_string(), without_nulls(v));
         }
         json!({ "kind": self.kind, "kind_source": self.kind_source, "quantities": per })
     }
@@ -326,6 +326,18 @@ fn filter_reference(
     featflow(Quantity::UyA)
         .map(|f| (f, ReferenceSource::FeatflowUy))
         .or_else(|| featflow(Quantity::Lift).map(|f| (f, ReferenceSource::FeatflowLift)))
+}
+
+/// Drops the keys of an object whose value is `null` (a spread of a single period, a non-finite
+/// ratio): a missing key means "not defined", so that summary.json holds no `null` that could
+/// be a NaN in disguise (serde_json writes NaN as `null`; issue 7).
+fn without_nulls(v: Value) -> Value {
+    match v {
+        Value::Object(map) => {
+            Value::Object(map.into_iter().filter(|(_, x)| !x.is_null()).collect())
+        }
+        other => other,
+    }
 }
 
 fn finite_or_null(v: f64) -> Value {

@@ -411,8 +411,10 @@ pub struct CouplingRecord {
     /// Final residual norm ‖r‖₂ / ‖d̃‖₂ (non-finite values are written as NaN/inf: a diverging
     /// window is worth logging before the run fails).
     pub residual: f64,
-    /// Last relaxation factor ω.
-    pub omega: f64,
+    /// Last relaxation factor ω; `None` where none was applied (explicit scheme, quasi-Newton
+    /// steps, a window converged at its first iteration), written as an empty cell so that
+    /// coupling.csv holds no NaN (issue 7).
+    pub omega: Option<f64>,
     /// Whether the window converged (false: it hit the iteration cap).
     pub converged: bool,
 }
@@ -462,7 +464,7 @@ impl CouplingLogWriter {
             full(r.t),
             r.iterations,
             full(r.residual),
-            full(r.omega),
+            r.omega.map_or(String::new(), full),
             r.converged
         );
         self.line(&text)
@@ -777,14 +779,23 @@ mod tests {
             t: 0.004,
             iterations: 5,
             residual: 2.5e-7,
-            omega: 0.35,
+            omega: Some(0.35),
+            converged: true,
+        })
+        .unwrap();
+        c.write(&CouplingRecord {
+            window: 4,
+            t: 0.005,
+            iterations: 1,
+            residual: 1.0,
+            omega: None,
             converged: true,
         })
         .unwrap();
         let text = fs::read_to_string(rd.file(COUPLING_FILE)).unwrap();
         assert_eq!(
             text,
-            "window,t,iterations,residual,omega,converged\n3,0.004,5,2.5e-7,0.35,true\n"
+            "window,t,iterations,residual,omega,converged\n3,0.004,5,2.5e-7,0.35,true\n4,0.005,1,1.0,,true\n"
         );
         rd.write_case("name = \"fsi2\"\n").unwrap();
         assert_eq!(

@@ -278,7 +278,7 @@ impl WindowRecord {
     }
 
     /// The row of `coupling.csv` (`fsi_reference::CouplingLogWriter`): t is the window's end
-    /// time, ω is NaN where none was applied (explicit scheme, quasi-Newton steps, a window
+    /// time, ω is empty (`None`) where none was applied (explicit scheme, quasi-Newton steps, a window
     /// converged at its first iteration), `converged` is false only for a window accepted at
     /// the iteration cap (explicit windows are not tested and count as done).
     pub fn coupling_record(&self) -> fsi_reference::CouplingRecord {
@@ -287,7 +287,7 @@ impl WindowRecord {
             t: self.window.t + self.window.dt,
             iterations: u32::try_from(self.iterations).unwrap_or(u32::MAX),
             residual: self.residual,
-            omega: self.omega.unwrap_or(f64::NAN),
+            omega: self.omega,
             converged: self.status != WindowStatus::CapReached,
         }
     }
