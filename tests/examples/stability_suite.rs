@@ -433,8 +433,9 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
         .filter(|l| !l.trim().is_empty())
         .map(|l| serde_json::from_str(l).map_err(|e| format!("{}: {e}", results.display())))
         .collect::<Result<_, _>>()?;
+    let dir = results.parent().unwrap_or(Path::new("."));
     let mut s = String::from(
-        "| variant | settings | outcome | t reached [s] | windows | iterations mean / max | unconverged | NaN/inf in outputs | wall [s] | diagnosis |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| variant | settings | outcome | t reached [s] | windows | iterations mean / max | unconverged | max \\|u_y(A)\\| [mm] | NaN/inf in outputs | wall [s] | diagnosis |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for v in all {
         let Some(r) = records.iter().rev().find(|r| r["name"] == v.name) else {
@@ -461,8 +462,10 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
             .unwrap_or("")
             .replace('|', "\\|")
             .replace('\n', " ");
+        let uy = max_abs_column(&dir.join(v.name).join("probes.csv"), "uy_A")
+            .map_or("–".to_owned(), |m| format!("{:.3}", 1e3 * m));
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} / {} | {} | {} | {:.0} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} / {} | {} | {} | {} | {:.0} | {} |\n",
             v.name,
             v.what,
             r["outcome"].as_str().unwrap_or(""),
@@ -471,10 +474,22 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
             num(&c["iterations_mean"], 2),
             c["iterations_max"],
             c["unconverged_windows"],
+            uy,
             nan,
             r["wall_s"].as_f64().unwrap_or(f64::NAN),
             diagnosis
         ));
     }
     Ok(s)
+}
+
+/// max |column| over the rows of a CSV file (`None` if the file or column is missing).
+fn max_abs_column(path: &Path, column: &str) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines();
+    let j = lines.next()?.split(',').position(|h| h == column)?;
+    lines
+        .filter_map(|l| l.split(',').nth(j)?.trim().parse::<f64>().ok())
+        .map(f64::abs)
+        .reduce(f64::max)
 }
