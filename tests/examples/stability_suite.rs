@@ -446,6 +446,7 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
             x.as_f64()
                 .map_or("–".to_owned(), |f| format!("{f:.digits$}"))
         };
+        let int = |x: &Value| x.as_u64().map_or("–".to_owned(), |n| n.to_string());
         let scan = &r["scan"];
         let nan = if scan.is_null() {
             "no outputs".to_owned()
@@ -457,11 +458,17 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
                 scan["non_finite"], scan["values"], scan["files"]
             )
         };
-        let diagnosis = r["diagnosis"]
-            .as_str()
-            .unwrap_or("")
-            .replace('|', "\\|")
-            .replace('\n', " ");
+        // Shortened for the table (the full text is in results.jsonl and summary.json).
+        let full = r["diagnosis"].as_str().unwrap_or("");
+        let diagnosis = if full.starts_with("interrupted by a signal") {
+            "SIGINT at the wall limit, checkpoint written".to_owned()
+        } else {
+            full.replace(
+                "participant `fluid-sph` failed `advance`: solver failure – ",
+                "",
+            )
+        };
+        let diagnosis = diagnosis.replace('|', "\\|").replace('\n', " ");
         let uy = max_abs_column(&dir.join(v.name).join("probes.csv"), "uy_A")
             .map_or("–".to_owned(), |m| format!("{:.3}", 1e3 * m));
         s.push_str(&format!(
@@ -470,10 +477,10 @@ fn table(results: &Path, all: &[Variant]) -> Result<String, String> {
             v.what,
             r["outcome"].as_str().unwrap_or(""),
             num(&r["sim_time_s"], 3),
-            c["windows"],
+            int(&c["windows"]),
             num(&c["iterations_mean"], 2),
-            c["iterations_max"],
-            c["unconverged_windows"],
+            int(&c["iterations_max"]),
+            int(&c["unconverged_windows"]),
             uy,
             nan,
             r["wall_s"].as_f64().unwrap_or(f64::NAN),

@@ -126,14 +126,17 @@ fn explicit_light_plate_stops_naming_quantity_place_and_time_with_finite_outputs
 
 #[test]
 fn aitken_light_plate_runs_its_windows_with_finite_outputs() {
+    // 9 windows, to t = 0.018 s: past the explicit run's blow-up (window 8, fluid time
+    // 0.0179 s with the binary of this commit); 12 windows cost ~40 % more (≈ 25 iterations each).
     let out = scratch_dir("stab-aitken").join("run");
     let mut sets = LIGHT_PLATE.to_vec();
+    sets[0] = "run.end_time=0.018";
     sets.push("coupling.scheme=aitken");
     let o = run_case("cases/fsi3.toml", &out, &sets);
     assert!(o.status.success(), "{}", text(&o));
     let s = read_summary(&out);
     assert_eq!(s["status"], "ok", "{s}");
-    assert_eq!(s["coupling"]["windows"], 12, "{s}");
+    assert_eq!(s["coupling"]["windows"], 9, "{s}");
     assert_eq!(s["coupling"]["unconverged_windows"], 0, "{s}");
     let mean = s["coupling"]["iterations_mean"].as_f64().unwrap();
     // The added mass shows in the iteration count (FSI3 at ρs/ρf = 1 needs ~2–3).
