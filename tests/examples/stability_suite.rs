@@ -10,7 +10,8 @@
 //!
 //! Options: `--only a,b` runs only the named variants, `--wall-limit S` (default 420) stops a
 //! variant with SIGINT after S wall seconds (it then writes its summary as `interrupted`),
-//! `--end-time T` (default 1.0 s) the simulated time of each run, `--list` prints the variants.
+//! `--end-time T` (default 1.0 s) the simulated time of each run, `--list` prints the variants,
+//! `--scan RUN_DIR` only scans one run directory for NaN/inf (exit status 1 if it finds any).
 //! Each finished variant appends one JSON line to `DIR/results.jsonl`; a variant already there
 //! is skipped, so the suite can be stopped and started again. Every run is
 //! `nice -n 10 fsi run CASE --threads 1 --set …` (the machine is shared).
@@ -177,6 +178,7 @@ struct Options {
     table: bool,
     list: bool,
     fsi: Option<PathBuf>,
+    scan: Option<PathBuf>,
 }
 
 fn parse_args() -> Result<Options, String> {
@@ -188,6 +190,7 @@ fn parse_args() -> Result<Options, String> {
         table: false,
         list: false,
         fsi: None,
+        scan: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -220,6 +223,7 @@ fn parse_args() -> Result<Options, String> {
                 }
             }
             "--fsi" => o.fsi = Some(PathBuf::from(value("--fsi")?)),
+            "--scan" => o.scan = Some(PathBuf::from(value("--scan")?)),
             "--table" => o.table = true,
             "--list" => o.list = true,
             other => return Err(format!("unknown argument `{other}`")),
@@ -237,6 +241,15 @@ fn main() {
 
 fn run() -> Result<(), String> {
     let o = parse_args()?;
+    if let Some(dir) = &o.scan {
+        let r = scan_run_dir(dir).map_err(|e| e.to_string())?;
+        println!("{}: {}", dir.display(), r.describe(10));
+        return if r.is_clean() {
+            Ok(())
+        } else {
+            Err("non-finite values found".into())
+        };
+    }
     let all = variants();
     if o.list {
         for v in &all {
