@@ -164,7 +164,7 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
 #[derive(Debug, thiserror::Error)]
 pub enum CouplingError {
     /// A participant failed or died (the source names it).
-    #[error("window {window} (t = {t} s), iteration {iteration}: {source}")]
+    #[error("window {window} (t = {t:.6} s), iteration {iteration}: {source}")]
     Participant {
         /// Window index.
         window: u64,
@@ -178,7 +178,7 @@ pub enum CouplingError {
     },
     /// The iteration cap was reached under [`CapPolicy::Strict`].
     #[error(
-        "window {window} (t = {t} s) did not converge in {iterations} iterations: relative residual {residual:.3e} > {rel_tol:.1e} (strict iteration cap)"
+        "window {window} (t = {t:.6} s) did not converge in {iterations} iterations: relative residual {residual:.3e} > {rel_tol:.1e} (strict iteration cap)"
     )]
     NotConverged {
         /// Window index.
@@ -194,7 +194,7 @@ pub enum CouplingError {
     },
     /// Interface data became infinite or NaN: the coupling diverged.
     #[error(
-        "window {window} (t = {t} s), iteration {iteration}: {what} is not finite – the coupling diverged"
+        "window {window} (t = {t:.6} s), iteration {iteration}: {what} is not finite – the coupling diverged"
     )]
     Diverged {
         /// Window index.
