@@ -156,6 +156,7 @@ impl Case {
                 Scheme::Explicit => "explicit",
                 Scheme::Constant => "constant relaxation",
                 Scheme::Aitken => "aitken",
+                Scheme::IqnIls => "iqn-ils",
             };
             let predictor = match c.predictor {
                 crate::Predictor::Constant => "constant",

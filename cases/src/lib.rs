@@ -70,7 +70,7 @@
 //! particles_across = 5
 //!
 //! [coupling]                         # required for FSI (fluid + elastic plate)
-//! scheme = "aitken"                  # "explicit" | "constant" | "aitken" (default)
+//! scheme = "aitken"                  # "explicit" | "constant" | "aitken" (default) | "iqn-ils"
 //! window = 5e-4                      # s, coupling window
 //! rel_tol = 1e-4                     # ||r|| <= rel_tol ||d~|| (default 1e-4)
 //! abs_tol = 1e-9                     # m, absolute floor (default 1e-9)

@@ -273,7 +273,8 @@ impl Default for SolidSph {
 #[serde(deny_unknown_fields)]
 pub struct Coupling {
     /// `scheme`, default `"aitken"`: `"explicit"` (one pass per window), `"constant"`
-    /// (implicit, constant relaxation `omega`) or `"aitken"` (implicit, Aitken Δ² relaxation).
+    /// (implicit, constant relaxation `omega`), `"aitken"` (implicit, Aitken Δ² relaxation) or
+    /// `"iqn-ils"` (implicit, interface quasi-Newton; `omega` relaxes its first iteration).
     #[serde(default)]
     pub scheme: Scheme,
     /// `window` Δt_c, required, s, > 0 and ≤ run.end_time: coupling window length.
@@ -313,6 +314,12 @@ pub enum Scheme {
     /// Sub-iterations with Aitken Δ² dynamic relaxation (Küttler & Wall 2008).
     #[default]
     Aitken,
+    /// Sub-iterations with the interface quasi-Newton least-squares method IQN-ILS
+    /// (Degroote, Bathe & Vierendeels 2009): `omega` relaxes the very first iteration; the
+    /// model keeps at most 100 columns from the last 10 windows with a QR2 filter of 1e-2
+    /// (preCICE's defaults, the coupler's `AccelerationParams::iqn_ils_default`).
+    #[serde(rename = "iqn-ils")]
+    IqnIls,
 }
 
 /// `coupling.predictor`.

@@ -85,6 +85,8 @@ fn every_scheme_is_accepted_and_others_are_not() {
         ("constant", Scheme::Constant),
         ("aitken", Scheme::Aitken),
         ("\"aitken\"", Scheme::Aitken),
+        ("iqn-ils", Scheme::IqnIls),
+        ("\"iqn-ils\"", Scheme::IqnIls),
     ] {
         let mut case = fsi();
         case.apply_override(&format!("coupling.scheme={s}"))
@@ -93,7 +95,10 @@ fn every_scheme_is_accepted_and_others_are_not() {
     }
     let msg = rejected("coupling.scheme=newton");
     assert!(msg.contains("unknown variant `newton`"), "{msg}");
-    assert!(msg.contains("`explicit`, `constant`, `aitken`"), "{msg}");
+    assert!(
+        msg.contains("`explicit`, `constant`, `aitken`, `iqn-ils`"),
+        "{msg}"
+    );
     assert!(msg.contains("coupling.scheme"), "{msg}");
 }
 

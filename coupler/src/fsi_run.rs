@@ -118,6 +118,7 @@ pub fn coupling_params(case: &Case) -> Result<(CouplingParams, f64), FsiRunError
                 omega_init: c.omega,
             },
         ),
+        CaseScheme::IqnIls => (Scheme::Implicit, AccelerationParams::iqn_ils(c.omega)),
     };
     let params = CouplingParams {
         scheme,
@@ -807,7 +808,9 @@ fn coupling_summary(case: &Case, scheme: &CouplingLoop) -> CouplingSummary {
         scheme: case
             .coupling
             .as_ref()
-            .map(|c| format!("{:?}", c.scheme).to_lowercase())
+            // The case file's spelling ("iqn-ils", …).
+            .and_then(|c| serde_json::to_value(c.scheme).ok())
+            .and_then(|v| v.as_str().map(str::to_owned))
             .unwrap_or_default(),
         windows: st.windows as u64,
         iterations_mean: st.iterations_mean(),

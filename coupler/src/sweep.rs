@@ -103,7 +103,7 @@ pub const SWEEP_KEYS: &[(&str, ValueKind)] = &[
     ("coupling.max_iterations", ValueKind::Count),
     (
         "coupling.scheme",
-        ValueKind::Choice(&["explicit", "constant", "aitken"]),
+        ValueKind::Choice(&["explicit", "constant", "aitken", "iqn-ils"]),
     ),
     (
         "coupling.predictor",

@@ -146,6 +146,26 @@ fn aitken_light_plate_runs_its_windows_with_finite_outputs() {
 }
 
 #[test]
+fn iqn_ils_light_plate_runs_its_windows_with_finite_outputs() {
+    // The case of the Aitken test above with `coupling.scheme = "iqn-ils"` (selectable from
+    // the case since session 3): every window converges, the outputs stay finite.
+    let out = scratch_dir("stab-iqn").join("run");
+    let mut sets = LIGHT_PLATE.to_vec();
+    sets[0] = "run.end_time=0.018";
+    sets.push("coupling.scheme=iqn-ils");
+    let o = run_case("cases/fsi3.toml", &out, &sets);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = read_summary(&out);
+    assert_eq!(s["status"], "ok", "{s}");
+    assert_eq!(s["coupling"]["scheme"], "iqn-ils", "{s}");
+    assert_eq!(s["coupling"]["windows"], 9, "{s}");
+    assert_eq!(s["coupling"]["unconverged_windows"], 0, "{s}");
+    let mean = s["coupling"]["iterations_mean"].as_f64().unwrap();
+    eprintln!("IQN-ILS at rho_s/rho_f = 0.1, 2 ms windows: {mean} iterations per window");
+    assert_outputs_finite(&out);
+}
+
+#[test]
 fn mach_0_2_runs_a_few_windows_with_finite_outputs() {
     // c0 = 7.5 m/s = 5 × the 1.5 m/s peak inflow of FSI2 (default 15 m/s, Mach 0.1): the
     // acoustic step doubles, the density fluctuations grow four-fold.

@@ -286,8 +286,14 @@ impl AccelerationParams {
 
     /// preCICE-like IQN-ILS defaults (coupling.md §2.3).
     pub fn iqn_ils_default() -> Self {
+        Self::iqn_ils(0.1)
+    }
+
+    /// IQN-ILS with the first iteration relaxed by `omega_init` and preCICE-like defaults
+    /// otherwise: 100 columns, 10 windows reused, QR2 filter 1e-2 (coupling.md §2.3).
+    pub fn iqn_ils(omega_init: f64) -> Self {
         Self::IqnIls {
-            omega_init: 0.1,
+            omega_init,
             max_columns: 100,
             windows_reused: 10,
             filter: 1e-2,
