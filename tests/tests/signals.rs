@@ -18,14 +18,32 @@ const LIMIT: Duration = Duration::from_secs(300);
 
 /// Starts `fsi ARGS` as the leader of a new process group (like a shell job).
 fn start(args: &[&str]) -> Child {
-    Command::new(fsi_exe())
-        .args(args)
+    command(args).spawn().unwrap()
+}
+
+fn command(args: &[&str]) -> Command {
+    let mut c = Command::new(fsi_exe());
+    c.args(args)
         .current_dir(repo_root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
-        .process_group(0)
-        .spawn()
-        .unwrap()
+        .process_group(0);
+    c
+}
+
+/// As [`start`], with SIGHUP at its default disposition in the child: a test harness started
+/// under `nohup` would otherwise pass on "ignore", which `fsi` keeps on purpose.
+fn start_with_default_sighup(args: &[&str]) -> Child {
+    use std::os::unix::process::CommandExt;
+    let mut c = command(args);
+    // SAFETY: signal() is async-signal-safe, as pre_exec requires.
+    unsafe {
+        c.pre_exec(|| {
+            libc::signal(libc::SIGHUP, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    c.spawn().unwrap()
 }
 
 fn rows(p: &Path) -> usize {
@@ -195,8 +213,9 @@ fn sigterm_to_fsi_alone_stops_the_coupled_run_cleanly() {
     signal_to_fsi_alone_stops_the_coupled_run_cleanly("-TERM", "sigterm");
 }
 
-/// SIGHUP (the terminal closed) is handled like SIGTERM when it is not ignored (the test
-/// harness does not ignore it; under `nohup` it stays ignored, see coupler/src/signals.rs).
+/// SIGHUP (the terminal closed) is handled like SIGTERM when it is not ignored (the child
+/// starts with the default disposition; under `nohup` it stays ignored, see
+/// coupler/src/signals.rs).
 #[test]
 fn sighup_to_fsi_alone_stops_the_coupled_run_cleanly() {
     signal_to_fsi_alone_stops_the_coupled_run_cleanly("-HUP", "sighup");
@@ -205,7 +224,8 @@ fn sighup_to_fsi_alone_stops_the_coupled_run_cleanly() {
 fn signal_to_fsi_alone_stops_the_coupled_run_cleanly(sig: &str, name: &str) {
     let out = scratch_dir(name).join("run");
     let args = coupled_args(&out);
-    let mut child = start(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut child = start_with_default_sighup(&args);
     wait_for_rows(&mut child, &out.join("probes.csv"), 3);
     signal(&child.id().to_string(), sig);
     let (code, said) = wait_exit(child, Duration::from_secs(30));
