@@ -308,78 +308,68 @@ pub struct Plate {
     /// particle plate).
     pub elements: Vec<[usize; 9]>,
     /// Particle plate (SPH solid, one vertex cell per particle): the radius of the disc drawn
-    /// for each node, r = 0.8 × the median of √V over the particles' `volume` V [m], so that
-    /// neighbouring discs overlap into a band. Empty for an element plate.
-    pub particle_radii: Vec<f64>,
+    /// at each node, r = 0.8 × the median of √V over the particles' `volume` V [m], so that
+    /// neighbouring discs overlap into a band. `None` for an element plate.
+    pub particle_radius: Option<f64>,
 }
 
 impl Frame {
-    /// Loads the fluid (`vorticity`) and plate (`sigma_xx`, cells of type 28) files of `s`.
+    /// Loads the fluid (`vorticity`) and plate ([`Plate::load`]) files of `s`.
     pub fn load(s: &Snapshot) -> Result<Frame, PictureError> {
         let fluid: VtkData = read_vtk(&s.fluid)?;
         let vorticity = fluid.scalar("vorticity", &s.fluid)?.to_vec();
-        let plate = match &s.plate {
-            None => None,
-            Some(p) => {
-                let d = read_vtk(p)?;
-                let sigma_xx = d.scalar("sigma_xx", p)?.to_vec();
-                let cells = d.cells(p)?;
-                if !cells.is_empty() && cells.iter().all(|c| c.len() == 1) {
-                    // A particle plate (vertex cells): discs sized by the particle volume.
-                    // One radius for all: the surface rows carry smaller volumes (quadrature
-                    // weights), which would leave gaps along the edges.
-                    let mut spacing: Vec<f64> = d
-                        .scalar("volume", p)?
-                        .iter()
-                        .map(|v| v.max(0.0).sqrt())
-                        .collect();
-                    let r = 0.8 * quantile_of(&mut spacing, 0.5);
-                    let particle_radii = vec![r; spacing.len()];
-                    return Ok(Frame {
-                        points: fluid.points,
-                        vorticity,
-                        plate: Some(Plate {
-                            nodes: d.points,
-                            sigma_xx,
-                            elements: Vec::new(),
-                            particle_radii,
-                        }),
-                    });
-                }
-                let mut elements = Vec::with_capacity(cells.len());
-                for (k, c) in cells.iter().enumerate() {
-                    let ty = d.types.get(k).copied().unwrap_or(0);
-                    let e: [usize; 9] =
-                        c.to_vec().try_into().map_err(|_| VtkReadError::Format {
-                            path: p.clone(),
-                            message: format!(
-                                "cell {k} has {} nodes, expected 9 (VTK type 28)",
-                                c.len()
-                            ),
-                        })?;
-                    if ty != 28 {
-                        return Err(VtkReadError::Format {
-                            path: p.clone(),
-                            message: format!(
-                                "cell {k} has VTK type {ty}, expected 28 (biquadratic quad)"
-                            ),
-                        }
-                        .into());
-                    }
-                    elements.push(e);
-                }
-                Some(Plate {
-                    nodes: d.points,
-                    sigma_xx,
-                    elements,
-                    particle_radii: Vec::new(),
-                })
-            }
-        };
+        let plate = s.plate.as_deref().map(Plate::load).transpose()?;
         Ok(Frame {
             points: fluid.points,
             vorticity,
             plate,
+        })
+    }
+}
+
+impl Plate {
+    /// Loads a plate snapshot (`sigma_xx`): biquadratic cells (VTK type 28) of the FEM plate,
+    /// or vertex cells with `volume` of the SPH plate.
+    pub fn load(p: &Path) -> Result<Plate, PictureError> {
+        let d = read_vtk(p)?;
+        let sigma_xx = d.scalar("sigma_xx", p)?.to_vec();
+        let cells = d.cells(p)?;
+        if !cells.is_empty() && cells.iter().all(|c| c.len() == 1) {
+            // One radius for all: the surface rows carry smaller volumes (quadrature weights),
+            // which would leave gaps along the edges.
+            let mut spacing: Vec<f64> = d
+                .scalar("volume", p)?
+                .iter()
+                .map(|v| v.max(0.0).sqrt())
+                .collect();
+            return Ok(Plate {
+                particle_radius: Some(0.8 * quantile_of(&mut spacing, 0.5)),
+                nodes: d.points,
+                sigma_xx,
+                elements: Vec::new(),
+            });
+        }
+        let mut elements = Vec::with_capacity(cells.len());
+        for (k, c) in cells.iter().enumerate() {
+            let ty = d.types.get(k).copied().unwrap_or(0);
+            let e: [usize; 9] = c.to_vec().try_into().map_err(|_| VtkReadError::Format {
+                path: p.to_path_buf(),
+                message: format!("cell {k} has {} nodes, expected 9 (VTK type 28)", c.len()),
+            })?;
+            if ty != 28 {
+                return Err(VtkReadError::Format {
+                    path: p.to_path_buf(),
+                    message: format!("cell {k} has VTK type {ty}, expected 28 (biquadratic quad)"),
+                }
+                .into());
+            }
+            elements.push(e);
+        }
+        Ok(Plate {
+            nodes: d.points,
+            sigma_xx,
+            elements,
+            particle_radius: None,
         })
     }
 }
@@ -692,15 +682,14 @@ pub fn render_frame(
     }
 
     // Particle plate: discs coloured by σ11.
-    if let Some(plate) = frame.plate.as_ref().filter(|p| p.elements.is_empty()) {
-        for ((x, sigma), r) in plate
-            .nodes
-            .iter()
-            .zip(&plate.sigma_xx)
-            .zip(&plate.particle_radii)
-        {
+    if let Some((plate, r)) = frame
+        .plate
+        .as_ref()
+        .and_then(|p| p.particle_radius.map(|r| (p, r)))
+    {
+        let radius = ((r / d) as f32).max(0.75);
+        for (x, sigma) in plate.nodes.iter().zip(&plate.sigma_xx) {
             let c = Colormap::PurpleOrange.color(0.5 + 0.5 * sigma / lim.sigma);
-            let radius = ((r / d) as f32).max(0.75);
             if let Some(disc) = PathBuilder::from_circle(sx(x[0]), sy(x[1]), radius) {
                 pm.fill_path(
                     &disc,
@@ -714,7 +703,7 @@ pub fn render_frame(
     }
 
     // Plate: sub-quadrilaterals coloured by σ11, then the mesh boundary.
-    if let Some(plate) = frame.plate.as_ref().filter(|p| !p.elements.is_empty()) {
+    if let Some(plate) = frame.plate.as_ref().filter(|p| p.particle_radius.is_none()) {
         let n = params.plate_subdivisions.max(1);
         let step = 2.0 / n as f64;
         for e in &plate.elements {

@@ -124,45 +124,40 @@ fn explicit_light_plate_stops_naming_quantity_place_and_time_with_finite_outputs
     assert_outputs_finite(&out);
 }
 
-#[test]
-fn aitken_light_plate_runs_its_windows_with_finite_outputs() {
-    // 9 windows, to t = 0.018 s: past the explicit run's blow-up (window 8, fluid time
-    // 0.0179 s with the binary of this commit); 12 windows cost ~40 % more (≈ 25 iterations each).
-    let out = scratch_dir("stab-aitken").join("run");
+/// Runs the light-plate case for 9 windows, to t = 0.018 s (past the explicit run's blow-up,
+/// window 8, fluid time 0.0179 s), with `scheme`: every window converges, the outputs stay
+/// finite. Returns the mean sub-iterations per window.
+fn light_plate_converges(scheme: &str) -> f64 {
+    let out = scratch_dir(&format!("stab-{scheme}")).join("run");
     let mut sets = LIGHT_PLATE.to_vec();
     sets[0] = "run.end_time=0.018";
-    sets.push("coupling.scheme=aitken");
+    let scheme_set = format!("coupling.scheme={scheme}");
+    sets.push(&scheme_set);
     let o = run_case("cases/fsi3.toml", &out, &sets);
     assert!(o.status.success(), "{}", text(&o));
     let s = read_summary(&out);
     assert_eq!(s["status"], "ok", "{s}");
+    assert_eq!(s["coupling"]["scheme"], scheme, "{s}");
     assert_eq!(s["coupling"]["windows"], 9, "{s}");
     assert_eq!(s["coupling"]["unconverged_windows"], 0, "{s}");
-    let mean = s["coupling"]["iterations_mean"].as_f64().unwrap();
-    // The added mass shows in the iteration count (FSI3 at ρs/ρf = 1 needs ~2–3).
-    assert!(mean > 5.0, "only {mean} iterations per window: {s}");
-    eprintln!("Aitken at rho_s/rho_f = 0.1, 2 ms windows: {mean} iterations per window");
     assert_outputs_finite(&out);
+    let mean = s["coupling"]["iterations_mean"].as_f64().unwrap();
+    eprintln!("{scheme} at rho_s/rho_f = 0.1, 2 ms windows: {mean} iterations per window");
+    mean
+}
+
+#[test]
+fn aitken_light_plate_runs_its_windows_with_finite_outputs() {
+    // 12 windows would cost ~40 % more (≈ 25 iterations each).
+    let mean = light_plate_converges("aitken");
+    // The added mass shows in the iteration count (FSI3 at ρs/ρf = 1 needs ~2–3).
+    assert!(mean > 5.0, "only {mean} iterations per window");
 }
 
 #[test]
 fn iqn_ils_light_plate_runs_its_windows_with_finite_outputs() {
-    // The case of the Aitken test above with `coupling.scheme = "iqn-ils"` (selectable from
-    // the case since session 3): every window converges, the outputs stay finite.
-    let out = scratch_dir("stab-iqn").join("run");
-    let mut sets = LIGHT_PLATE.to_vec();
-    sets[0] = "run.end_time=0.018";
-    sets.push("coupling.scheme=iqn-ils");
-    let o = run_case("cases/fsi3.toml", &out, &sets);
-    assert!(o.status.success(), "{}", text(&o));
-    let s = read_summary(&out);
-    assert_eq!(s["status"], "ok", "{s}");
-    assert_eq!(s["coupling"]["scheme"], "iqn-ils", "{s}");
-    assert_eq!(s["coupling"]["windows"], 9, "{s}");
-    assert_eq!(s["coupling"]["unconverged_windows"], 0, "{s}");
-    let mean = s["coupling"]["iterations_mean"].as_f64().unwrap();
-    eprintln!("IQN-ILS at rho_s/rho_f = 0.1, 2 ms windows: {mean} iterations per window");
-    assert_outputs_finite(&out);
+    // `coupling.scheme = "iqn-ils"`, selectable from the case since session 3.
+    light_plate_converges("iqn-ils");
 }
 
 #[test]
