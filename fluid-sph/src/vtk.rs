@@ -132,8 +132,13 @@ impl PvdSeries {
             entries: Vec::new(),
         }
     }
-    /// A series that continues the snapshots `entries` (`(time, file)`) already written (restart).
-    pub fn with_entries(path: PathBuf, entries: Vec<(f64, String)>) -> Self {
+    /// A series that continues the snapshots `entries` (`(time, file)`) already written
+    /// (restart). Entries whose file is not next to `path` are dropped, so that the series
+    /// lists only files ParaView can open: a run forked from another run's checkpoint starts
+    /// in a new directory, and its parent's snapshots stay in the parent's.
+    pub fn with_entries(path: PathBuf, mut entries: Vec<(f64, String)>) -> Self {
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        entries.retain(|(_, file)| dir.join(file).is_file());
         Self { path, entries }
     }
 

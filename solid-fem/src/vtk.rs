@@ -160,6 +160,8 @@ pub struct VtkSeries {
     dir: PathBuf,
     name: String,
     entries: Vec<(f64, String)>,
+    /// Index of the next file (continues after a restart even where entries were dropped).
+    next: usize,
 }
 
 impl VtkSeries {
@@ -169,15 +171,22 @@ impl VtkSeries {
             dir: dir.to_path_buf(),
             name: name.to_owned(),
             entries: Vec::new(),
+            next: 0,
         }
     }
 
     /// A series in `dir` that continues the snapshots `entries` already written (restart).
-    pub fn with_entries(dir: &Path, name: &str, entries: Vec<(f64, String)>) -> Self {
+    /// The numbering continues after them; entries whose file is not in `dir` are left out
+    /// of the `.pvd` (a run forked from another run's checkpoint starts in a new directory,
+    /// and its parent's snapshots stay in the parent's).
+    pub fn with_entries(dir: &Path, name: &str, mut entries: Vec<(f64, String)>) -> Self {
+        let next = entries.len();
+        entries.retain(|(_, file)| dir.join(file).is_file());
         Self {
             dir: dir.to_path_buf(),
             name: name.to_owned(),
             entries,
+            next,
         }
     }
 
@@ -199,10 +208,11 @@ impl VtkSeries {
         u: &[f64],
         v: &[f64],
     ) -> Result<PathBuf, VtkError> {
-        let file = format!("{}_{:06}.vtu", self.name, self.entries.len());
+        let file = format!("{}_{:06}.vtu", self.name, self.next);
         let path = self.dir.join(&file);
         write_file(&path, &plate_vtu(model, t, u, v))?;
         self.entries.push((t, file));
+        self.next += 1;
         write_file(&self.pvd_path(), &pvd(&self.entries))?;
         Ok(path)
     }

@@ -3,7 +3,9 @@
 //! a few windows from it.
 //!
 //! - a fork with the parent's settings continues the parent's trajectory (to round-off), its
-//!   probes start after the checkpoint time, and a changed window resets the predictor;
+//!   probes start after the checkpoint time, its ParaView series list only its own snapshots
+//!   (the parent's earlier ones stay in the parent's directory), and a changed window resets
+//!   the predictor;
 //! - a fork that changes a state-defining key (fluid.dx) or a window that does not divide the
 //!   checkpoint time is refused naming the key;
 //! - a 2-point sweep writes sweep.csv/md/svg/png with one row per point, is not rerun when
@@ -35,13 +37,30 @@ fn parent() -> &'static Path {
                 "--set",
                 "run.checkpoint_interval=0.004",
                 "--set",
-                "run.output_interval=1",
+                "run.output_interval=0.002",
             ],
             LIMIT,
         );
         assert!(o.status.success(), "{}", text(&o));
         dir
     })
+}
+
+/// The `(timestep, file)` entries of a `.pvd` collection.
+fn pvd_entries(path: &Path) -> Vec<(f64, String)> {
+    let xml = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let attr = |line: &str, key: &str| -> Option<String> {
+        let start = line.find(&format!("{key}=\""))? + key.len() + 2;
+        let len = line[start..].find('"')?;
+        Some(line[start..start + len].to_owned())
+    };
+    xml.lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| {
+            let t = attr(l, "timestep").unwrap().parse().unwrap();
+            (t, attr(l, "file").unwrap())
+        })
+        .collect()
 }
 
 fn fork(out: &Path, sets: &[&str]) -> std::process::Output {
@@ -89,6 +108,25 @@ fn a_fork_continues_the_parent_and_a_changed_window_resets_the_predictor() {
                 row[0],
                 row[c],
                 q[c]
+            );
+        }
+    }
+    // Snapshots every 2 ms: the parent's series holds t = 0, 2, 4, 6 ms; the fork's only
+    // its own, from the checkpoint at 4 ms on, each file present in the fork's directory.
+    for series in ["fluid.pvd", "plate.pvd"] {
+        let parent_times: Vec<f64> = pvd_entries(&parent().join("vtk").join(series))
+            .iter()
+            .map(|e| e.0)
+            .collect();
+        assert_eq!(parent_times.len(), 4, "{series}: {parent_times:?}");
+        let entries = pvd_entries(&same.join("vtk").join(series));
+        let times: Vec<f64> = entries.iter().map(|e| e.0).collect();
+        assert_eq!(times.len(), 2, "{series}: {entries:?}");
+        assert!((times[0] - 0.004).abs() < 1e-9 && (times[1] - 0.006).abs() < 1e-9);
+        for (_, file) in &entries {
+            assert!(
+                same.join("vtk").join(file).is_file(),
+                "{series} lists {file}"
             );
         }
     }

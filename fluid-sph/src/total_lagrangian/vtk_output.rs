@@ -34,7 +34,9 @@ impl VtpSeries {
         }
     }
 
-    /// A series continuing after `entries` (time, file name) were written (restart).
+    /// A series continuing after `entries` (time, file name) were written (restart). The
+    /// numbering continues after them; entries whose file is not in `dir` (a forked run's
+    /// parent snapshots) are left out of the `.pvd`.
     pub fn with_entries(dir: &Path, name: &str, entries: Vec<(f64, String)>) -> Self {
         let count = entries.len();
         Self {
