@@ -8,7 +8,6 @@
 //! | [`Command::Setup`] | whatever the coupler forwards (e.g. the fluid's interface points, for the solid) | the participant's contribution (e.g. its interface points) |
 //! | [`Command::Advance`] | interface input of window `window`, iteration `iteration` | interface output |
 //! | [`Command::Accept`] | – | – |
-//! | [`Command::Restore`] | – | – |
 //! | [`Command::Write`] | – | – |
 //! | [`Command::Finish`] | – | – |
 //! | [`Command::Save`] | – | the size of the restart file written (bytes) |
@@ -34,7 +33,7 @@ pub const MAGIC: u32 = 0x4653_4943;
 
 /// Version of this message model. Bump on any change of [`Header`] or of the meaning of a
 /// command or payload.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Header kind of a request (coupler → participant).
 pub const KIND_REQUEST: u32 = 1;
@@ -62,7 +61,7 @@ pub struct Header {
     pub error_code: u32,
     /// Request number, counted by the coupler per participant from 1; a reply repeats it.
     pub sequence: u64,
-    /// Coupling window index n (Advance, Accept, Restore).
+    /// Coupling window index n (Advance, Accept).
     pub window: u64,
     /// Sub-iteration k inside the window (Advance).
     pub iteration: u64,
@@ -93,8 +92,7 @@ pub enum CommandCode {
     Advance = 2,
     /// See [`Command::Accept`].
     Accept = 3,
-    /// See [`Command::Restore`].
-    Restore = 4,
+    // 4 was `Restore` in protocol version 2 (an `Advance` with iteration ≥ 1 now restores).
     /// See [`Command::Write`].
     Write = 5,
     /// See [`Command::Finish`].
@@ -112,7 +110,6 @@ impl CommandCode {
             1 => Self::Setup,
             2 => Self::Advance,
             3 => Self::Accept,
-            4 => Self::Restore,
             5 => Self::Write,
             6 => Self::Finish,
             7 => Self::Save,
@@ -127,7 +124,6 @@ impl CommandCode {
             Self::Setup => "setup",
             Self::Advance => "advance",
             Self::Accept => "accept",
-            Self::Restore => "restore",
             Self::Write => "write",
             Self::Finish => "finish",
             Self::Save => "save",
@@ -143,7 +139,12 @@ pub enum Command {
     /// message), exchange interface data (points in material coordinates, volumes …).
     Setup,
     /// Advance the coupling window `[t, t + dt]` (index `window`, sub-iteration `iteration`)
-    /// with the interface input in the payload; reply with the interface output.
+    /// with the interface input in the payload; reply with the interface output. Iteration 0
+    /// starts from the state the previous window was accepted with (the participant keeps
+    /// it); iteration k ≥ 1 of the same window first goes back to that state, so that a
+    /// sub-iteration is one request. (Protocol version 2 had a separate `Restore` command
+    /// before each repeated `Advance`: one more round trip to each participant per
+    /// sub-iteration.)
     Advance {
         /// Window index n.
         window: u64,
@@ -151,16 +152,11 @@ pub enum Command {
         t: f64,
         /// Window length (s).
         dt: f64,
-        /// Sub-iteration k (0 for the first pass).
+        /// Sub-iteration k (0 for the first pass; k ≥ 1 restarts from the window's start).
         iteration: u64,
     },
     /// The window converged: commit the state reached, make it the new checkpoint.
     Accept {
-        /// Window index n.
-        window: u64,
-    },
-    /// Go back to the checkpoint at the start of window `window` for another sub-iteration.
-    Restore {
         /// Window index n.
         window: u64,
     },
@@ -199,7 +195,6 @@ impl Command {
             Self::Setup => CommandCode::Setup,
             Self::Advance { .. } => CommandCode::Advance,
             Self::Accept { .. } => CommandCode::Accept,
-            Self::Restore { .. } => CommandCode::Restore,
             Self::Write { .. } => CommandCode::Write,
             Self::Finish => CommandCode::Finish,
             Self::Save { .. } => CommandCode::Save,
@@ -364,7 +359,7 @@ impl Header {
                 h.dt = dt;
                 h.iteration = iteration;
             }
-            Command::Accept { window } | Command::Restore { window } => h.window = window,
+            Command::Accept { window } => h.window = window,
             Command::Write { step, t } => {
                 h.step = step;
                 h.t = t;
@@ -465,9 +460,6 @@ impl Header {
             CommandCode::Accept => Command::Accept {
                 window: self.window,
             },
-            CommandCode::Restore => Command::Restore {
-                window: self.window,
-            },
             CommandCode::Write => Command::Write {
                 step: self.step,
                 t: self.t,
@@ -548,7 +540,6 @@ mod tests {
                 iteration: 3,
             },
             Command::Accept { window: 9 },
-            Command::Restore { window: 11 },
             Command::Write { step: 4, t: 2.5 },
             Command::Finish,
             Command::Save { window: 12, t: 0.5 },

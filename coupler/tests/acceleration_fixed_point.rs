@@ -120,11 +120,13 @@ impl Partitioned for LinearPair<'_> {
     fn advance_fluid(
         &mut self,
         w: &Window,
-        _k: u64,
+        k: u64,
         x: &[f64],
         loads: &mut Vec<f64>,
     ) -> Result<(), TransportError> {
         self.fluid_calls += 1;
+        // A sub-iteration k ≥ 1 starts again from the window's start.
+        self.restores += usize::from(k > 0);
         *loads = self.p.apply(w.index, x);
         Ok(())
     }
@@ -138,10 +140,6 @@ impl Partitioned for LinearPair<'_> {
         self.solid_calls += 1;
         x_tilde.clear();
         x_tilde.extend_from_slice(loads);
-        Ok(())
-    }
-    fn restore(&mut self, _w: &Window) -> Result<(), TransportError> {
-        self.restores += 1;
         Ok(())
     }
     fn accept(&mut self, _w: &Window) -> Result<(), TransportError> {
@@ -417,7 +415,8 @@ fn linear_predictor_saves_iterations_on_a_linearly_moving_solution() {
 
 /// The same loop through the in-process transport, with participant threads serving the
 /// protocol: same iterates, and the participants see Setup, then per window Advance(k = 0),
-/// {Restore, Advance(k)}…, Accept, and Finish.
+/// Advance(1), …, Advance(k), Accept, and Finish (one request per participant and
+/// sub-iteration).
 #[test]
 fn remote_pair_over_in_process_transport_matches_the_local_pair() {
     let p = Problem::new();
@@ -431,30 +430,33 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
         workers.push(std::thread::spawn(move || {
             let mut server = ParticipantServer::new(end, 99);
             let mut accepted: Option<u64> = None;
-            let mut restored = true;
+            let mut last: Option<(u64, u64)> = None;
             server.serve(|cmd, input, output| {
                 log.send((name.to_owned(), *cmd)).unwrap();
                 match *cmd {
                     Command::Advance {
                         window, iteration, ..
                     } => {
-                        if iteration > 0 && !restored {
-                            return Err(HandlerError::solver("advance without restore"));
+                        let follows = match last {
+                            Some((w, k)) if w == window => iteration == k + 1,
+                            _ => iteration == 0,
+                        };
+                        if !follows {
+                            return Err(HandlerError::solver("sub-iterations out of order"));
                         }
                         if accepted.is_some_and(|a| a + 1 != window) && window > 0 {
                             return Err(HandlerError::solver("window skipped"));
                         }
-                        restored = false;
+                        last = Some((window, iteration));
                         if name == "fluid" {
                             output.extend(p.apply(window, input));
                         } else {
                             output.extend_from_slice(input);
                         }
                     }
-                    Command::Restore { .. } => restored = true,
                     Command::Accept { window } => {
                         accepted = Some(window);
-                        restored = true;
+                        last = None;
                     }
                     _ => {}
                 }
@@ -511,9 +513,6 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
         for (n, &its) in iterations.iter().enumerate() {
             let w = window(n as u64);
             for k in 0..its as u64 {
-                if k > 0 {
-                    expected.push(Command::Restore { window: w.index });
-                }
                 expected.push(Command::Advance {
                     window: w.index,
                     t: w.t,

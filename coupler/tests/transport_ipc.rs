@@ -178,8 +178,6 @@ fn round_trip_setup_advance_accept_finish() {
         for (o, i) in out.iter().zip(&input) {
             assert_eq!(o.to_bits(), (2.0 * i + 0.5 + 2.0).to_bits());
         }
-        link.call("solid", &Cmd::Restore { window: w as u64 }, &[], &mut out)
-            .unwrap();
         link.call("solid", &Cmd::Accept { window: w as u64 }, &[], &mut out)
             .unwrap();
     }

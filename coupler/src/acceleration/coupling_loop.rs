@@ -8,8 +8,9 @@
 //! 4. the residual r_k = x̃_k − x_k is measured before any relaxation; if every field passes
 //!    ‖r‖₂ ≤ ε_rel ‖x̃‖₂ (or the absolute floor), both participants `Accept` and x̃_k becomes
 //!    the window's value;
-//! 5. otherwise the [`Acceleration`] gives x_{k+1}, both participants `Restore` the window's
-//!    checkpoint, and the loop goes back to 2; at the iteration cap the window is an error
+//! 5. otherwise the [`Acceleration`] gives x_{k+1} and the loop goes back to 2 with k + 1 (an
+//!    advance with k ≥ 1 starts again from the window's checkpoint, so no separate restore
+//!    request is needed); at the iteration cap the window is an error
 //!    ([`CapPolicy::Strict`]) or accepted and marked unconverged ([`CapPolicy::Lenient`]).
 //!
 //! The explicit scheme is steps 1–3 and `Accept` (its residual is still measured and logged:
@@ -39,7 +40,7 @@ pub trait Partitioned {
     /// Name of the participant that takes loads and returns interface data (the solid).
     fn solid_name(&self) -> &str;
     /// Fluid: advance `window` (sub-iteration `iteration`) with interface data `x`, write the
-    /// loads into `loads`.
+    /// loads into `loads`. Iteration k ≥ 1 starts again from the state at the window's start.
     fn advance_fluid(
         &mut self,
         window: &Window,
@@ -48,6 +49,7 @@ pub trait Partitioned {
         loads: &mut Vec<f64>,
     ) -> Result<(), TransportError>;
     /// Solid: advance `window` with `loads`, write the new interface data into `x_tilde`.
+    /// Iteration k ≥ 1 starts again from the state at the window's start.
     fn advance_solid(
         &mut self,
         window: &Window,
@@ -55,14 +57,12 @@ pub trait Partitioned {
         loads: &[f64],
         x_tilde: &mut Vec<f64>,
     ) -> Result<(), TransportError>;
-    /// Both: go back to the checkpoint at the start of `window`.
-    fn restore(&mut self, window: &Window) -> Result<(), TransportError>;
     /// Both: commit `window`.
     fn accept(&mut self, window: &Window) -> Result<(), TransportError>;
 }
 
 /// [`Partitioned`] over a [`CouplerLink`]: two participants in other processes (or threads).
-/// Restore and Accept go to both participants at once; what their `Accept` replies carry
+/// Accept goes to both participants at once; what their `Accept` replies carry
 /// (e.g. forces and a monitored displacement) is kept in [`RemotePair::accepted`].
 pub struct RemotePair<T: CouplerTransport> {
     /// The link to both participants (also for Setup, Write and Finish).
@@ -143,13 +143,6 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
         self.link
             .call(&self.solid, &cmd, loads, x_tilde)
             .map(|_| ())
-    }
-
-    fn restore(&mut self, window: &Window) -> Result<(), TransportError> {
-        self.both(Command::Restore {
-            window: window.index,
-        })
-        .map(|_| ())
     }
 
     fn accept(&mut self, window: &Window) -> Result<(), TransportError> {
@@ -461,9 +454,6 @@ impl CouplingLoop {
         let mut k = 0usize;
         let status = loop {
             let it = k as u64;
-            if k > 0 {
-                pair.restore(&window).map_err(participant(it))?;
-            }
             pair.advance_fluid(&window, it, &self.x, &mut self.loads)
                 .map_err(participant(it))?;
             if let Some(bad) = self.loads.iter().position(|v| !v.is_finite()) {

@@ -12,7 +12,7 @@
 //! * [`convergence`]: the relative residual test with an absolute floor, per field;
 //! * [`predictor`]: the first iterate of a window (constant or linear extrapolation);
 //! * [`coupling_loop`]: the driver [`CouplingLoop`] over a pair of participants behind the
-//!   [`Partitioned`] trait (fluid: x → loads, solid: loads → x̃), with Restore/Accept logic, the
+//!   [`Partitioned`] trait (fluid: x → loads, solid: loads → x̃), with the sub-iteration and Accept logic, the
 //!   iteration cap (strict or lenient) and a [`WindowRecord`] per window.
 //!
 //! The interface vector is one flat `f64` slice whose layout (named fields: displacement,

@@ -108,9 +108,20 @@ impl FluidServer {
         let fail = |e: fluid_sph::SphError| HandlerError::solver(e.to_string());
         match *cmd {
             Command::Setup => push_pairs(&self.reference, output),
-            Command::Advance { window, t, dt, .. } => {
+            Command::Advance {
+                window,
+                t,
+                dt,
+                iteration,
+            } => {
                 match &self.window_start {
-                    Some((w, _)) if *w == window => {}
+                    Some((w, cp)) if *w == window => {
+                        if iteration == 0 {
+                            return Err(super::repeated_first_pass(window));
+                        }
+                        self.solver.restore(cp);
+                    }
+                    _ if iteration > 0 => return Err(super::never_advanced(window, iteration)),
                     _ => {
                         let now = self.solver.time();
                         if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
@@ -150,14 +161,6 @@ impl FluidServer {
                 });
                 push_pairs(&forces.per_particle, output);
             }
-            Command::Restore { window } => match &self.window_start {
-                Some((w, cp)) if *w == window => self.solver.restore(cp),
-                _ => {
-                    return Err(HandlerError::solver(format!(
-                        "restore of window {window}, which was never advanced"
-                    )));
-                }
-            },
             Command::Accept { .. } => {
                 self.window_start = None;
                 std::mem::swap(&mut self.start, &mut self.end);

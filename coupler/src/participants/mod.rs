@@ -8,13 +8,13 @@
 //! |---|---|---|
 //! | `Setup` | – → points `[X₀, Y₀, X₁, Y₁, …]` (2n, material coordinates) | points (2n) → `[dofs]` |
 //! | `Advance` | interface data `[u (2n), v (2n)]` at the window end → window-averaged point forces (2n) | point forces (2n) → `[u (2n), v (2n)]` |
-//! | `Restore` | – → – | – → – |
 //! | `Accept` | – → `[drag, lift, fluid steps]` | – → `[u_x(A), u_y(A), Newton iterations]` |
 //! | `Write` | – → – (a `.vtp` snapshot) | – → – (a `.vtu` snapshot) |
 //! | `Finish` | – → `[fluid particles, fluid steps]` | – → `[dofs]` |
 //!
-//! Both keep the state at the start of the window (taken at its first `Advance`) so that
-//! `Restore` makes the next `Advance` start from the same state, bit for bit.
+//! Both keep the state at the start of the window (taken at its first `Advance`, iteration 0)
+//! and go back to it, bit for bit, when an `Advance` of the same window with iteration k ≥ 1
+//! arrives: a sub-iteration is one request to each participant.
 //!
 //! Restart (`Save`/`Load`, reply `[bytes written]` / `[]`): every participant implements
 //! [`DiskCheckpoint`] (its state between windows as one serde type) and answers the two
@@ -28,6 +28,7 @@
 pub mod fluid;
 pub mod solid;
 pub mod solid_server;
+
 pub mod solid_sph;
 
 use std::path::PathBuf;
@@ -36,6 +37,22 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::transport::HandlerError;
+
+/// The error for an `Advance` of an already advanced window with iteration 0 (a repeated
+/// pass must carry k ≥ 1, which restores the window's start first).
+fn repeated_first_pass(window: u64) -> HandlerError {
+    HandlerError::solver(format!(
+        "window {window} was already advanced: a repeated `advance` must carry iteration ≥ 1 \
+         (which starts again from the window's start)"
+    ))
+}
+
+/// The error for an `Advance` with iteration k ≥ 1 of a window never advanced (k = 0 first).
+fn never_advanced(window: u64, iteration: u64) -> HandlerError {
+    HandlerError::solver(format!(
+        "iteration {iteration} of window {window}, which was never advanced (iteration 0 comes first)"
+    ))
+}
 
 /// A participant's state between windows on disk (restart). `save_state` is called only
 /// between windows (after `Accept`, before the next `Advance`); `load_state` after `Setup`.

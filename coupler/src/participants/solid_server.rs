@@ -255,9 +255,20 @@ where
                 self.solid.setup(&points).map_err(fail)?;
                 output.push(self.solid.size() as f64);
             }
-            Command::Advance { window, dt, t, .. } => {
+            Command::Advance {
+                window,
+                dt,
+                t,
+                iteration,
+            } => {
                 match &self.window_start {
-                    Some((w, _)) if *w == window => {}
+                    Some((w, cp)) if *w == window => {
+                        if iteration == 0 {
+                            return Err(super::repeated_first_pass(window));
+                        }
+                        self.solid.restore(cp);
+                    }
+                    _ if iteration > 0 => return Err(super::never_advanced(window, iteration)),
                     _ => {
                         let now = self.solid.time();
                         if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
@@ -278,14 +289,6 @@ where
                 push_pairs(&self.kinematics.displacement, output);
                 push_pairs(&self.kinematics.velocity, output);
             }
-            Command::Restore { window } => match &self.window_start {
-                Some((w, cp)) if *w == window => self.solid.restore(cp),
-                _ => {
-                    return Err(HandlerError::solver(format!(
-                        "restore of window {window}, which was never advanced"
-                    )));
-                }
-            },
             Command::Accept { .. } => {
                 self.window_start = None;
                 let a = self.solid.point_a();
@@ -357,17 +360,22 @@ mod tests {
     }
 
     fn advance(window: u64, t: f64, dt: f64) -> Command {
+        advance_k(window, t, dt, 0)
+    }
+
+    fn advance_k(window: u64, t: f64, dt: f64, iteration: u64) -> Command {
         Command::Advance {
             window,
             t,
             dt,
-            iteration: 0,
+            iteration,
         }
     }
 
-    /// The protocol seen from the coupler, identical for both solids: payload sizes,
-    /// restore makes a repeated advance bit-identical, errors for a window that starts at the
-    /// wrong time or a restore of a window never advanced. Returns u_y(A) after `windows`
+    /// The protocol seen from the coupler, identical for both solids: payload sizes, a
+    /// sub-iteration k ≥ 1 starts again from the window's start (a repeated advance with the
+    /// same forces is bit-identical), errors for a window that starts at the wrong time, a
+    /// repeated advance with k = 0 and a k ≥ 1 of a window never advanced. Returns u_y(A) after `windows`
     /// windows of `dt` under gravity alone and the work reported by the first Accept.
     fn exercise<S: ServedSolid>(solid: S, windows: u64, dt: f64) -> (f64, f64)
     where
@@ -386,22 +394,20 @@ mod tests {
             .handle(&advance(0, 0.0, dt), &zero, &mut first)
             .unwrap();
         assert_eq!(first.len(), 4 * n);
-        server
-            .handle(&Command::Restore { window: 0 }, &[], &mut out)
-            .unwrap();
+        let err = server
+            .handle(&advance(0, 0.0, dt), &zero, &mut out)
+            .unwrap_err();
+        assert!(format!("{err:?}").contains("already advanced"), "{err:?}");
         let mut pushed = Vec::new();
         server
-            .handle(&advance(0, 0.0, dt), &push, &mut pushed)
+            .handle(&advance_k(0, 0.0, dt, 1), &push, &mut pushed)
             .unwrap();
         assert_ne!(first, pushed, "the point forces must act");
-        server
-            .handle(&Command::Restore { window: 0 }, &[], &mut out)
-            .unwrap();
         let mut again = Vec::new();
         server
-            .handle(&advance(0, 0.0, dt), &zero, &mut again)
+            .handle(&advance_k(0, 0.0, dt, 2), &zero, &mut again)
             .unwrap();
-        assert_eq!(first, again, "restore + the same forces is bit-identical");
+        assert_eq!(first, again, "k ≥ 1 restarts the window: bit-identical");
         let mut accepted = Vec::new();
         server
             .handle(&Command::Accept { window: 0 }, &[], &mut accepted)
@@ -413,7 +419,7 @@ mod tests {
             .unwrap_err();
         assert!(format!("{err:?}").contains("starts at"), "{err:?}");
         let err = server
-            .handle(&Command::Restore { window: 7 }, &[], &mut out)
+            .handle(&advance_k(1, dt, dt, 1), &zero, &mut out)
             .unwrap_err();
         assert!(format!("{err:?}").contains("never advanced"), "{err:?}");
         for w in 1..windows {
