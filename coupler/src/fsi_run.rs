@@ -703,7 +703,8 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
         "fsi",
         &format!(
             "checkpoint at t = {} s (window {}): fluid {} B, solid {} B, coupler {bytes} B, {:.2} s",
-            st.t,
+            // Rounded for the log (t is a sum of windows: 3.0000000000000004).
+            (st.t * 1e9).round() / 1e9,
             st.next_window,
             f.first().copied().unwrap_or(0.0),
             s.first().copied().unwrap_or(0.0),
