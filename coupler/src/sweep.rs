@@ -704,7 +704,9 @@ pub fn markdown(rows: &[Row]) -> String {
         let status = if r.diagnosis.is_empty() {
             r.status.clone()
         } else {
-            let d: String = r.diagnosis.chars().take(160).collect();
+            // Long enough for a blow-up's quantity and position (they come last); the
+            // whole text is in sweep.csv.
+            let d: String = r.diagnosis.chars().take(320).collect();
             format!("{}: {}", r.status, d.replace('|', "/"))
         };
         o.push_str(&format!(
