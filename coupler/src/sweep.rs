@@ -777,6 +777,8 @@ pub fn plot(rows: &[Row], stem: &Path) -> Result<(), fsi_reference::plot::PlotEr
         fig.x_label = "CPU s per simulated s".into();
         fig.y_label = "|rel. error| [%]".into();
         if pts.is_empty() {
+            // E.g. forks too short for a full period of u_y(A): say so instead of an empty frame.
+            fig.title = format!("{title}: no point has a value (no full period?)");
             figures.push(fig);
             continue;
         }
