@@ -46,21 +46,9 @@ fn parent() -> &'static Path {
     })
 }
 
-/// The `(timestep, file)` entries of a `.pvd` collection.
-fn pvd_entries(path: &Path) -> Vec<(f64, String)> {
-    let xml = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let attr = |line: &str, key: &str| -> Option<String> {
-        let start = line.find(&format!("{key}=\""))? + key.len() + 2;
-        let len = line[start..].find('"')?;
-        Some(line[start..start + len].to_owned())
-    };
-    xml.lines()
-        .filter(|l| l.contains("<DataSet"))
-        .map(|l| {
-            let t = attr(l, "timestep").unwrap().parse().unwrap();
-            (t, attr(l, "file").unwrap())
-        })
-        .collect()
+/// The `(timestep, file)` entries of a `.pvd` collection (files resolved against its folder).
+fn pvd_entries(path: &Path) -> Vec<(f64, std::path::PathBuf)> {
+    fsi_reference::vtk_read::read_pvd(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn fork(out: &Path, sets: &[&str]) -> std::process::Output {
@@ -124,10 +112,7 @@ fn a_fork_continues_the_parent_and_a_changed_window_resets_the_predictor() {
         assert_eq!(times.len(), 2, "{series}: {entries:?}");
         assert!((times[0] - 0.004).abs() < 1e-9 && (times[1] - 0.006).abs() < 1e-9);
         for (_, file) in &entries {
-            assert!(
-                same.join("vtk").join(file).is_file(),
-                "{series} lists {file}"
-            );
+            assert!(file.is_file(), "{series} lists {}", file.display());
         }
     }
     let s = read_summary(&same);

@@ -37,7 +37,7 @@ struct FluidServer {
     start: BodyKinematics,
     /// Kinematics at the end of the current window (last `Advance`).
     end: BodyKinematics,
-    window_start: Option<(u64, FluidCheckpoint)>,
+    window_start: super::WindowStart<FluidCheckpoint>,
     /// Drag and lift of the last `Advance` (window averages) [N/m].
     force: [f64; 2],
     vtk_dir: PathBuf,
@@ -62,11 +62,7 @@ impl DiskCheckpoint for FluidServer {
     type State = FluidRestart;
 
     fn save_state(&self) -> Result<FluidRestart, HandlerError> {
-        if let Some((w, _)) = &self.window_start {
-            return Err(HandlerError::solver(format!(
-                "save requested inside window {w} (only between windows)"
-            )));
-        }
+        self.window_start.check_between_windows()?;
         Ok(FluidRestart {
             solver: self.solver.checkpoint(),
             start: self.start.clone(),
@@ -90,7 +86,7 @@ impl DiskCheckpoint for FluidServer {
             .map_err(|e| HandlerError::solver(e.to_string()))?;
         self.end = state.start.clone();
         self.start = state.start;
-        self.window_start = None;
+        self.window_start.close();
         self.snapshots = state.snapshots;
         self.fluid_pvd = PvdSeries::with_entries(self.vtk_dir.join("fluid.pvd"), state.fluid_pvd);
         self.walls_pvd = PvdSeries::with_entries(self.vtk_dir.join("walls.pvd"), state.walls_pvd);
@@ -114,23 +110,14 @@ impl FluidServer {
                 dt,
                 iteration,
             } => {
-                match &self.window_start {
-                    Some((w, cp)) if *w == window => {
-                        if iteration == 0 {
-                            return Err(super::repeated_first_pass(window));
-                        }
-                        self.solver.restore(cp);
-                    }
-                    _ if iteration > 0 => return Err(super::never_advanced(window, iteration)),
-                    _ => {
-                        let now = self.solver.time();
-                        if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
-                            return Err(HandlerError::solver(format!(
-                                "window {window} starts at t = {t} s but the fluid is at {now} s"
-                            )));
-                        }
-                        self.window_start = Some((window, self.solver.checkpoint()));
-                    }
+                let now = self.solver.time();
+                if let Some(cp) =
+                    self.window_start
+                        .begin(window, iteration, t, now, "fluid", || {
+                            self.solver.checkpoint()
+                        })?
+                {
+                    self.solver.restore(cp);
                 }
                 let n = self.reference.len();
                 if input.len() != 4 * n {
@@ -162,7 +149,7 @@ impl FluidServer {
                 push_pairs(&forces.per_particle, output);
             }
             Command::Accept { .. } => {
-                self.window_start = None;
+                self.window_start.close();
                 std::mem::swap(&mut self.start, &mut self.end);
                 self.end = self.start.clone();
                 output.extend_from_slice(&[
@@ -233,7 +220,7 @@ pub fn serve<T: ParticipantTransport>(
         tracked,
         end: start.clone(),
         start,
-        window_start: None,
+        window_start: Default::default(),
         force: [0.0; 2],
         fluid_pvd: PvdSeries::new(vtk_dir.join("fluid.pvd")),
         walls_pvd: PvdSeries::new(vtk_dir.join("walls.pvd")),

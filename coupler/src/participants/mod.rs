@@ -38,20 +38,72 @@ use serde::de::DeserializeOwned;
 
 use crate::transport::HandlerError;
 
-/// The error for an `Advance` of an already advanced window with iteration 0 (a repeated
-/// pass must carry k ≥ 1, which restores the window's start first).
-fn repeated_first_pass(window: u64) -> HandlerError {
-    HandlerError::solver(format!(
-        "window {window} was already advanced: a repeated `advance` must carry iteration ≥ 1 \
-         (which starts again from the window's start)"
-    ))
+/// The state a participant keeps at the start of the window it is advancing, and the
+/// protocol's rule around it (protocol version 3): iteration 0 of a new window saves the
+/// state, iteration k ≥ 1 of the same window goes back to it, `Accept` (or a restart load)
+/// closes the window. Shared by the fluid and the solid servers.
+#[derive(Debug)]
+pub struct WindowStart<C>(Option<(u64, C)>);
+
+impl<C> Default for WindowStart<C> {
+    fn default() -> Self {
+        Self(None)
+    }
 }
 
-/// The error for an `Advance` with iteration k ≥ 1 of a window never advanced (k = 0 first).
-fn never_advanced(window: u64, iteration: u64) -> HandlerError {
-    HandlerError::solver(format!(
-        "iteration {iteration} of window {window}, which was never advanced (iteration 0 comes first)"
-    ))
+impl<C> WindowStart<C> {
+    /// Before the `Advance` of `window`, `iteration`, starting at `t` (s): for k = 0 of a new
+    /// window, checks that the participant (`who`) is at `now` = t and keeps `checkpoint()`,
+    /// returning `None`; for k ≥ 1 of the open window returns the kept state, to be restored.
+    /// A repeated k = 0, or k ≥ 1 of a window never advanced, is an error.
+    pub fn begin(
+        &mut self,
+        window: u64,
+        iteration: u64,
+        t: f64,
+        now: f64,
+        who: &str,
+        checkpoint: impl FnOnce() -> C,
+    ) -> Result<Option<&C>, HandlerError> {
+        match self.0 {
+            Some((w, _)) if w == window => {
+                if iteration == 0 {
+                    return Err(HandlerError::solver(format!(
+                        "window {window} was already advanced: a repeated `advance` must carry \
+                         iteration ≥ 1 (which starts again from the window's start)"
+                    )));
+                }
+                Ok(self.0.as_ref().map(|(_, c)| c))
+            }
+            _ if iteration > 0 => Err(HandlerError::solver(format!(
+                "iteration {iteration} of window {window}, which was never advanced (iteration 0 comes first)"
+            ))),
+            _ => {
+                if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
+                    return Err(HandlerError::solver(format!(
+                        "window {window} starts at t = {t} s but the {who} is at {now} s"
+                    )));
+                }
+                self.0 = Some((window, checkpoint()));
+                Ok(None)
+            }
+        }
+    }
+
+    /// The window is over (`Accept`) or the state was replaced (restart load).
+    pub fn close(&mut self) {
+        self.0 = None;
+    }
+
+    /// An error if a window is open: restart files are written only between windows.
+    pub fn check_between_windows(&self) -> Result<(), HandlerError> {
+        match &self.0 {
+            Some((w, _)) => Err(HandlerError::solver(format!(
+                "save requested inside window {w} (only between windows)"
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 /// A participant's state between windows on disk (restart). `save_state` is called only

@@ -167,7 +167,7 @@ pub struct ServedRestart<C> {
 pub struct SolidServer<S: ServedSolid> {
     solid: S,
     /// The window being iterated and the state at its start (taken at its first `Advance`).
-    window_start: Option<(u64, S::Checkpoint)>,
+    window_start: super::WindowStart<S::Checkpoint>,
     kinematics: InterfaceKinematics,
     snapshots: Option<S::Snapshots>,
     vtk_dir: Option<PathBuf>,
@@ -184,11 +184,7 @@ where
     type State = ServedRestart<S::Checkpoint>;
 
     fn save_state(&self) -> Result<Self::State, HandlerError> {
-        if let Some((w, _)) = &self.window_start {
-            return Err(HandlerError::solver(format!(
-                "save requested inside window {w} (only between windows)"
-            )));
-        }
+        self.window_start.check_between_windows()?;
         Ok(ServedRestart {
             state: self.solid.checkpoint(),
             vtk: self
@@ -204,7 +200,7 @@ where
             .check_checkpoint(&restart.state)
             .map_err(|e| HandlerError::solver(format!("restart file: {e}")))?;
         self.solid.restore(&restart.state);
-        self.window_start = None;
+        self.window_start.close();
         if let (Some(dir), Some(_)) = (&self.vtk_dir, &self.snapshots) {
             self.snapshots = Some(self.solid.snapshots_after(dir, restart.vtk));
         }
@@ -221,7 +217,7 @@ where
         let snapshots = vtk_dir.map(|d| solid.snapshots(d));
         Self {
             solid,
-            window_start: None,
+            window_start: Default::default(),
             kinematics: InterfaceKinematics::default(),
             snapshots,
             vtk_dir: vtk_dir.map(Path::to_path_buf),
@@ -261,24 +257,14 @@ where
                 t,
                 iteration,
             } => {
-                match &self.window_start {
-                    Some((w, cp)) if *w == window => {
-                        if iteration == 0 {
-                            return Err(super::repeated_first_pass(window));
-                        }
-                        self.solid.restore(cp);
-                    }
-                    _ if iteration > 0 => return Err(super::never_advanced(window, iteration)),
-                    _ => {
-                        let now = self.solid.time();
-                        if (now - t).abs() > 1e-9 * t.abs().max(1.0) {
-                            return Err(HandlerError::solver(format!(
-                                "window {window} starts at t = {t} s but the plate is at {now} s"
-                            )));
-                        }
-                        self.window_start = Some((window, self.solid.checkpoint()));
-                        self.work_in_window = 0;
-                    }
+                let now = self.solid.time();
+                match self
+                    .window_start
+                    .begin(window, iteration, t, now, "plate", || {
+                        self.solid.checkpoint()
+                    })? {
+                    Some(cp) => self.solid.restore(cp),
+                    None => self.work_in_window = 0,
                 }
                 let forces = to_pairs(input)?;
                 self.solid.advance(dt, &forces).map_err(fail)?;
@@ -290,7 +276,7 @@ where
                 push_pairs(&self.kinematics.velocity, output);
             }
             Command::Accept { .. } => {
-                self.window_start = None;
+                self.window_start.close();
                 let a = self.solid.point_a();
                 output.extend_from_slice(&[a[0], a[1], self.work_in_window as f64]);
             }

@@ -315,18 +315,23 @@ impl Figure {
 
     /// Writes `<stem>.svg` and `<stem>.png`; returns both paths.
     pub fn save(&self, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
-        let svg_path = stem.with_extension("svg");
-        let png_path = stem.with_extension("png");
-        let write = |p: &Path, bytes: &[u8]| {
-            std::fs::write(p, bytes).map_err(|source| PlotError::Io {
-                path: p.to_path_buf(),
-                source,
-            })
-        };
-        write(&svg_path, self.to_svg()?.as_bytes())?;
-        write(&png_path, &self.to_png()?)?;
-        Ok((svg_path, png_path))
+        write_svg_png(stem, &self.to_svg()?, &self.to_png()?)
     }
+}
+
+/// Writes `svg` to `<stem>.svg` and `png` to `<stem>.png`; returns both paths.
+fn write_svg_png(stem: &Path, svg: &str, png: &[u8]) -> Result<(PathBuf, PathBuf), PlotError> {
+    let svg_path = stem.with_extension("svg");
+    let png_path = stem.with_extension("png");
+    let write = |p: &Path, bytes: &[u8]| {
+        std::fs::write(p, bytes).map_err(|source| PlotError::Io {
+            path: p.to_path_buf(),
+            source,
+        })
+    };
+    write(&svg_path, svg.as_bytes())?;
+    write(&png_path, png)?;
+    Ok((svg_path, png_path))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -996,17 +1001,7 @@ pub fn save_row(figures: &[Figure], stem: &Path) -> Result<(PathBuf, PathBuf), P
     }
     svg.push_str("</svg>\n");
     let png = pm.encode_png().map_err(|e| PlotError::Png(e.to_string()))?;
-    let svg_path = stem.with_extension("svg");
-    let png_path = stem.with_extension("png");
-    let write = |p: &Path, bytes: &[u8]| {
-        std::fs::write(p, bytes).map_err(|source| PlotError::Io {
-            path: p.to_path_buf(),
-            source,
-        })
-    };
-    write(&svg_path, svg.as_bytes())?;
-    write(&png_path, &png)?;
-    Ok((svg_path, png_path))
+    write_svg_png(stem, &svg, &png)
 }
 
 #[cfg(test)]
