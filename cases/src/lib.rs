@@ -68,6 +68,7 @@
 //!
 //! [solid.sph]                        # total-Lagrangian SPH solid (defaulted)
 //! particles_across = 5
+//! interface_velocity = "window_mean"  # or "end_of_window"
 //!
 //! [coupling]                         # required for FSI (fluid + elastic plate)
 //! scheme = "aitken"                  # "explicit" | "constant" | "aitken" (default) | "iqn-ils"
@@ -142,8 +143,9 @@ pub use derived::{
 pub use error::CaseError;
 pub use format::{fmt_num, fmt_si};
 pub use schema::{
-    Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, Plate, PlateModel, Predictor,
-    Probe, Run, Scheme, Solid, SolidModel, SolidSph, SteadyQuantity, SteadyStop,
+    Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, InterfaceVelocity, Plate,
+    PlateModel, Predictor, Probe, Run, Scheme, Solid, SolidModel, SolidSph, SteadyQuantity,
+    SteadyStop,
 };
 pub use validate::{
     H_OVER_DX_RANGE, MIN_CHANNEL_SPACINGS, MIN_PLATE_SPACINGS, WALL_CLEARANCE_SPACINGS,

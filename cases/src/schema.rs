@@ -258,14 +258,31 @@ pub struct SolidSph {
     /// thickness / particles_across).
     #[serde(default = "default_particles_across")]
     pub particles_across: usize,
+    /// `interface_velocity`, default `"window_mean"`: the velocity the plate reports at the
+    /// interface at the end of a window, `"window_mean"` ((u(t + Δt_c) − u(t))/Δt_c) or
+    /// `"end_of_window"` (after the last explicit sub-step).
+    #[serde(default)]
+    pub interface_velocity: InterfaceVelocity,
 }
 
 impl Default for SolidSph {
     fn default() -> Self {
         Self {
             particles_across: default_particles_across(),
+            interface_velocity: InterfaceVelocity::default(),
         }
     }
+}
+
+/// `solid.sph.interface_velocity`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InterfaceVelocity {
+    /// The mean over the coupling window, (u(t + Δt_c) − u(t))/Δt_c.
+    #[default]
+    WindowMean,
+    /// The velocity after the window's last explicit sub-step.
+    EndOfWindow,
 }
 
 /// `[coupling]`: serial Dirichlet–Neumann coupling per window.

@@ -1,6 +1,7 @@
 //! TLSPH plate as a coupling participant: conservative force spreading (the transpose rule),
 //! consistent kinematics, checkpoint/restore and the errors of the contract.
 
+use fluid_sph::total_lagrangian::params::InterfaceVelocity;
 use fluid_sph::total_lagrangian::{SphSolidParams, TlsphError, TlsphSolid};
 use solid_fem::coupling::{InterfaceKinematics, SolidParticipant};
 
@@ -147,6 +148,57 @@ fn checkpoint_and_restore_are_bit_identical() {
     assert_ne!(s1, s2);
     assert_eq!(k1.displacement.len(), pts.len());
     assert_eq!(k1.acceleration.len(), pts.len());
+}
+
+/// The reported velocity is by default the window mean `(u(t + Δt_c) − u(t))/Δt_c` at the
+/// points, the velocity of the straight path on which the fluid moves its dummies; with
+/// `InterfaceVelocity::EndOfWindow` it is the particles' velocity after the last sub-step.
+/// The two differ (the plate is still accelerating under gravity), and a restore falls back
+/// to the state's velocity until the next advance.
+#[test]
+fn interface_velocity_is_the_window_mean_by_default() {
+    let mut rng = Lcg(5);
+    let pts = points(&mut rng, 60);
+    let dt = 2e-3;
+    let kinematics = |velocity: InterfaceVelocity| {
+        let mut params = SphSolidParams::csm3();
+        params.interface.velocity = velocity;
+        let mut solid = TlsphSolid::new(&params).unwrap();
+        solid.setup(&pts).unwrap();
+        let zero = vec![[0.0; 2]; pts.len()];
+        let mut before = InterfaceKinematics::default();
+        let mut after = InterfaceKinematics::default();
+        solid.advance(dt, &zero).unwrap();
+        solid.interface_kinematics(&mut before).unwrap();
+        let cp = solid.checkpoint();
+        solid.advance(dt, &zero).unwrap();
+        solid.interface_kinematics(&mut after).unwrap();
+        let mut end = InterfaceKinematics::default();
+        solid.restore(&cp);
+        solid.interface_kinematics(&mut end).unwrap();
+        (before, after, end)
+    };
+    let (before, after, restored) = kinematics(InterfaceVelocity::WindowMean);
+    let mut largest: f64 = 0.0;
+    for p in 0..pts.len() {
+        for c in 0..2 {
+            let mean = (after.displacement[p][c] - before.displacement[p][c]) / dt;
+            let got = after.velocity[p][c];
+            assert!(
+                (got - mean).abs() <= 1e-9 * mean.abs().max(1e-6),
+                "point {p}: velocity {got} against the window mean {mean}"
+            );
+            largest = largest.max(mean.abs());
+        }
+    }
+    assert!(largest > 1e-3, "the plate moved: {largest} m/s");
+    let (_, end_after, _) = kinematics(InterfaceVelocity::EndOfWindow);
+    assert_eq!(end_after.displacement, after.displacement);
+    assert_ne!(end_after.velocity, after.velocity);
+    // After a restore to the first window's end and before any advance: the state's velocity,
+    // which is what EndOfWindow reported at that point.
+    let (end_before, _, _) = kinematics(InterfaceVelocity::EndOfWindow);
+    assert_eq!(restored.velocity, end_before.velocity);
 }
 
 #[test]

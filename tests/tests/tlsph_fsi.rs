@@ -90,11 +90,10 @@ fn csm3_runs_the_sph_solid_alone() {
 /// plate so that it moves from the first window, once with `--solid sph` and once with the FEM
 /// plate: both complete with converged windows, the SPH run reports `solid.particles` instead
 /// of `solid.dofs`, writes the plate as `.vtp` snapshots, leaves no process behind, and its
-/// u_y(A) follows the FEM plate's within 5 % from the third window on. (Measured: SPH 3.8 %
-/// below FEM at 1 ms windows, 1.6 % at 0.25 ms: the difference is the time discretisation of
-/// the window forces. The FEM plate's Newmark step mixes the previous window's acceleration
-/// into the trapezoidal rule, while the SPH sub-steps hold each window's force constant;
-/// `fluid-sph/docs/tlsph.md`.)
+/// u_y(A) follows the FEM plate's within 5 % from the third window on. (Measured at 5 ms with
+/// the window-mean interface velocity: SPH 0.43 % below FEM at 1 ms windows, 0.62 % at
+/// 0.25 ms; with the end-of-window velocity it was 3.8 % and 1.6 % below;
+/// `fluid-sph/docs/tlsph.md` §6.)
 #[test]
 fn fsi2_three_processes_with_the_sph_solid() {
     let dir = scratch_dir("tlsph-fsi2");
@@ -147,4 +146,44 @@ fn fsi2_three_processes_with_the_sph_solid() {
             rf[2]
         );
     }
+}
+
+/// FSI3 (ρs/ρf = 1) with the SPH plate past t = 0.0575 s, where it used to blow up: with the
+/// window-mean interface velocity (the default) the forces stay at the FEM plate's level,
+/// max |drag| 90 N and |lift| 32 N over 0.03–0.07 s (FEM plate: 93 N and 31 N). With the
+/// end-of-window velocity (`solid.sph.interface_velocity = "end_of_window"`) they reached
+/// 2 841 N and 258 N there, and a fluid particle beside the plate was compressed by 20 % at
+/// t = 0.0575 s (`fluid-sph/docs/tlsph.md` §6).
+#[test]
+fn fsi3_with_the_sph_plate_stays_bounded_past_the_old_blow_up() {
+    let dir = scratch_dir("tlsph-fsi3");
+    let out = dir.join("run");
+    let o = run(
+        "cases/fsi3.toml",
+        &out,
+        &[
+            "--solid",
+            "sph",
+            "--set",
+            "run.end_time=0.07",
+            "--set",
+            "run.output_interval=1",
+        ],
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let s = read_summary(&out);
+    assert_eq!(s["status"], "ok", "{s}");
+    assert_eq!(s["coupling"]["unconverged_windows"], 0, "{s}");
+    let (header, rows) = read_csv(&out.join("probes.csv"));
+    assert_eq!(header, ["t", "ux_A", "uy_A", "drag", "lift"]);
+    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 0.03).collect();
+    assert!(late.len() >= 70, "{} probe rows after 0.03 s", late.len());
+    let max_abs = |k: usize| late.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
+    let (drag, lift) = (max_abs(3), max_abs(4));
+    assert!(
+        drag < 150.0 && lift < 150.0,
+        "max |drag| {drag} N, max |lift| {lift} N over 0.03-0.07 s"
+    );
+    assert_no_process_left(&out);
 }

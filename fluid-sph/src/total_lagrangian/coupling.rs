@@ -2,12 +2,16 @@
 //! [`SolidParticipant`] contract (`solid_fem::coupling`): interface points in material
 //! coordinates, kinematics `H u`, `H v`, `H a` at those points, point forces spread by `Hᵀ`
 //! ([`super::mls_interface`]), checkpoint/restore of the full state.
+//!
+//! The reported velocity is by default the window mean `v̄ = (u(t_n + Δt_c) − u(t_n))/Δt_c`
+//! ([`super::params::InterfaceVelocity`]), the velocity of the straight path on which the
+//! fluid moves its dummy particles over the window.
 
 use solid_fem::coupling::{InterfaceKinematics, SolidParticipant};
 
 use super::error::TlsphError;
 use super::mls_interface::MlsInterpolation;
-use super::params::SphSolidParams;
+use super::params::{InterfaceVelocity, SphSolidParams};
 use super::st_venant_kirchhoff::{Material, StVenantKirchhoff};
 use super::tlsph_plate::TlsphPlate;
 use super::velocity_verlet::{AdvanceReport, PlateState, VelocityVerlet};
@@ -23,6 +27,11 @@ pub struct TlsphSolid<K: Kernel = WendlandC2, M: Material = StVenantKirchhoff> {
     interface: Option<MlsInterpolation>,
     external: Vec<[f64; 2]>,
     last_report: AdvanceReport,
+    /// Displacements at the start of the last `advance` [m].
+    u_start: Vec<[f64; 2]>,
+    /// `v̄ = (u − u_start)/Δt_c` of the last `advance` [m/s]; `None` before the first one and
+    /// after a `restore`.
+    window_mean_velocity: Option<Vec<[f64; 2]>>,
 }
 
 impl TlsphSolid<WendlandC2, StVenantKirchhoff> {
@@ -42,6 +51,8 @@ impl<K: Kernel, M: Material> TlsphSolid<K, M> {
             interface: None,
             plate,
             last_report: AdvanceReport::default(),
+            u_start: Vec::new(),
+            window_mean_velocity: None,
         }
     }
 
@@ -122,9 +133,21 @@ impl<K: Kernel, M: Material> SolidParticipant for TlsphSolid<K, M> {
         }
         self.external.copy_from_slice(self.plate.body_forces());
         h.spread(forces, &mut self.external);
+        self.u_start.clone_from(&self.state.u);
         self.last_report =
             self.integrator
                 .advance(&self.plate, &mut self.state, window, &self.external, 0.0)?;
+        // window > 0 here: the integrator refuses anything else
+        let inv_dt = 1.0 / window;
+        let mean = self.window_mean_velocity.get_or_insert_with(Vec::new);
+        mean.clear();
+        mean.extend(
+            self.state
+                .u
+                .iter()
+                .zip(&self.u_start)
+                .map(|(u, u0)| [(u[0] - u0[0]) * inv_dt, (u[1] - u0[1]) * inv_dt]),
+        );
         Ok(())
     }
 
@@ -135,7 +158,14 @@ impl<K: Kernel, M: Material> SolidParticipant for TlsphSolid<K, M> {
         out.velocity.resize(n, [0.0; 2]);
         out.acceleration.resize(n, [0.0; 2]);
         h.interpolate(&self.state.u, &mut out.displacement);
-        h.interpolate(&self.state.v, &mut out.velocity);
+        let velocity = match (
+            self.plate.params().interface.velocity,
+            &self.window_mean_velocity,
+        ) {
+            (InterfaceVelocity::WindowMean, Some(mean)) => mean,
+            _ => &self.state.v,
+        };
+        h.interpolate(velocity, &mut out.velocity);
         h.interpolate(&self.state.a, &mut out.acceleration);
         Ok(())
     }
@@ -146,5 +176,6 @@ impl<K: Kernel, M: Material> SolidParticipant for TlsphSolid<K, M> {
 
     fn restore(&mut self, checkpoint: &PlateState) {
         self.state.clone_from(checkpoint);
+        self.window_mean_velocity = None;
     }
 }

@@ -6,6 +6,7 @@
 //! | `cylinder.centre`, `cylinder.radius`, `plate.length`, `plate.thickness`, `plate.offset` | [`PlateGeometry`] |
 //! | `solid.density`, `solid.gravity`, `solid.shear_modulus` or `solid.youngs_modulus`, `solid.poisson_ratio` | [`SolidMaterial`] |
 //! | `solid.sph.particles_across` | [`Discretisation::particles_across`] |
+//! | `solid.sph.interface_velocity` | [`InterfaceParams::velocity`] |
 //! | `solid.time_step` | [`TimeParams::output_step`] |
 //!
 //! The other knobs are not in the case schema and keep the defaults documented on each field.
@@ -268,6 +269,28 @@ impl Default for RelaxationParams {
     }
 }
 
+/// Which velocity the plate reports at the interface points at the end of a coupling window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InterfaceVelocity {
+    /// The window mean `v̄ = (u(t_n + Δt_c) − u(t_n))/Δt_c` (default): the velocity of the
+    /// straight path on which the fluid moves its dummy particles from `u(t_n)` to
+    /// `u(t_n + Δt_c)`, so the fluid's positions and velocities agree and the work of the fluid
+    /// force over the window, `F·v̄ Δt_c = F·Δu`, is the work done on the plate.
+    #[default]
+    WindowMean,
+    /// The particles' velocity after the window's last explicit sub-step. It carries the
+    /// plate's high-frequency modes at an arbitrary phase (the through-thickness P-wave is
+    /// about 2.7 kHz at FSI3's stiffness, shorter than two windows).
+    EndOfWindow,
+}
+
+/// What the plate hands to the coupling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct InterfaceParams {
+    /// Reported velocity; default [`InterfaceVelocity::WindowMean`].
+    pub velocity: InterfaceVelocity,
+}
+
 /// All parameters of the TLSPH plate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SphSolidParams {
@@ -283,6 +306,8 @@ pub struct SphSolidParams {
     pub time: TimeParams,
     /// Static solution by damped dynamics.
     pub relaxation: RelaxationParams,
+    /// Interface kinematics handed to the coupling.
+    pub interface: InterfaceParams,
 }
 
 impl SphSolidParams {
@@ -295,6 +320,7 @@ impl SphSolidParams {
             hourglass: HourglassParams::default(),
             time: TimeParams::default(),
             relaxation: RelaxationParams::default(),
+            interface: InterfaceParams::default(),
         }
     }
 
@@ -517,6 +543,12 @@ impl SphSolidParams {
                 ..TimeParams::default()
             },
             relaxation: RelaxationParams::default(),
+            interface: InterfaceParams {
+                velocity: match solid.sph.interface_velocity {
+                    fsi_cases::InterfaceVelocity::WindowMean => InterfaceVelocity::WindowMean,
+                    fsi_cases::InterfaceVelocity::EndOfWindow => InterfaceVelocity::EndOfWindow,
+                },
+            },
         };
         params
             .validate()
