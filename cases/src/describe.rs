@@ -120,8 +120,12 @@ impl Case {
                     sol.fem.newton_max_iter
                 )),
                 SolidModel::Sph => line(format!(
-                    "  model sph: {} particles across the plate",
-                    sol.sph.particles_across
+                    "  model sph: {} particles across the plate, interface velocity {}",
+                    sol.sph.particles_across,
+                    match sol.sph.interface_velocity {
+                        crate::InterfaceVelocity::WindowMean => "window mean",
+                        crate::InterfaceVelocity::EndOfWindow => "end of window",
+                    }
                 )),
             }
             match sol.analysis {
