@@ -50,7 +50,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     params.validate()?;
     eprintln!("{}", serde_json::to_string(&params)?);
     let mut fluid = FluidSolver::new(Scene::channel(&geom, &params)?, params)?;
-    let tracked: Vec<bool> = fluid.bodies().iter().map(|b| b.track_force).collect();
     let mut out = std::io::BufWriter::new(std::fs::File::create(&a[2])?);
     writeln!(out, "t,drag,lift")?;
     let interval = 5e-4;
@@ -60,12 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let wall = std::time::Instant::now();
     while fluid.time() < end {
         let info = fluid.step()?;
-        let f = fluid
-            .body_forces()
-            .iter()
-            .zip(&tracked)
-            .filter(|(_, t)| **t)
-            .fold([0.0; 2], |s, (f, _)| [s[0] + f[0], s[1] + f[1]]);
+        let f = fluid.tracked_force();
         for k in 0..2 {
             acc[k] += f[k] * info.dt;
             span_acc[k] += f[k] * info.dt;

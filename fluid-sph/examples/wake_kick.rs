@@ -36,7 +36,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         _ => return Err("the case has no cylinder".into()),
     };
     let mut fluid = FluidSolver::new(Scene::channel(&geom, &params)?, params)?;
-    let tracked: Vec<bool> = fluid.bodies().iter().map(|b| b.track_force).collect();
     let mut out = std::io::BufWriter::new(std::fs::File::create(&a[4])?);
     writeln!(out, "t,drag,lift")?;
     let interval = 5e-4;
@@ -53,12 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let info = fluid.step()?;
-        let f = fluid
-            .body_forces()
-            .iter()
-            .zip(&tracked)
-            .filter(|(_, t)| **t)
-            .fold([0.0; 2], |s, (f, _)| [s[0] + f[0], s[1] + f[1]]);
+        let f = fluid.tracked_force();
         acc[0] += f[0] * info.dt;
         acc[1] += f[1] * info.dt;
         dur += info.dt;

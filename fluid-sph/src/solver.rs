@@ -411,6 +411,15 @@ impl<K: Kernel> FluidSolver<K> {
     pub fn body_forces(&self) -> &[[f64; 2]] {
         &self.state.body_force
     }
+    /// Σ of [`Self::body_forces`] over the bodies with `track_force` (cylinder + plate in the
+    /// Turek–Hron scenes: the benchmark's drag and lift) [N/m], summed in body order.
+    pub fn tracked_force(&self) -> [f64; 2] {
+        self.bodies
+            .iter()
+            .zip(&self.state.body_force)
+            .filter(|(b, _)| b.track_force)
+            .fold([0.0; 2], |a, (_, f)| [a[0] + f[0], a[1] + f[1]])
+    }
     /// Pressure p = c0²(ρ − ρ0) [Pa].
     pub fn pressure_of(&self, rho: f64) -> f64 {
         self.params.sound_speed * self.params.sound_speed * (rho - self.params.rho0)

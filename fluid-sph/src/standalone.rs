@@ -196,9 +196,7 @@ fn run_inner(
         })?;
     }
 
-    let tracked: Vec<usize> = (0..solver.bodies().len())
-        .filter(|&b| solver.bodies()[b].track_force)
-        .collect();
+    let has_body = solver.bodies().iter().any(|b| b.track_force);
     let probe_interval = case.run.probe_interval;
     let output_interval = case.run.output_interval;
     let tol = 1e-9;
@@ -240,14 +238,13 @@ fn run_inner(
             let f = if impulse_t > 0.0 {
                 [impulse[0] / impulse_t, impulse[1] / impulse_t]
             } else {
-                total_force(&solver, &tracked)
+                solver.tracked_force()
             };
             let mut extra = Vec::with_capacity(probe_names.len());
             for p in &case.run.probes {
                 let v = solver.velocity_at(p.at).unwrap_or([0.0; 2]);
                 extra.extend_from_slice(&v);
             }
-            let has_body = !tracked.is_empty();
             probes
                 .write(
                     &ProbeRow {
@@ -300,7 +297,7 @@ fn run_inner(
         solver
             .step_dt(dt)
             .map_err(|e| (e.into(), progress_of(&solver)))?;
-        let f = total_force(&solver, &tracked);
+        let f = solver.tracked_force();
         impulse[0] += f[0] * dt;
         impulse[1] += f[1] * dt;
         impulse_t += dt;
@@ -417,13 +414,6 @@ fn run_inner(
         summary,
         steps: solver.steps(),
     })
-}
-
-fn total_force(s: &FluidSolver, tracked: &[usize]) -> [f64; 2] {
-    let f = s.body_forces();
-    tracked
-        .iter()
-        .fold([0.0; 2], |a, &b| [a[0] + f[b][0], a[1] + f[b][1]])
 }
 
 /// Centred moving average of width `w` [s] on a uniformly sampled series.

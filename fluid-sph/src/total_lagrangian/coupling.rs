@@ -27,10 +27,8 @@ pub struct TlsphSolid<K: Kernel = WendlandC2, M: Material = StVenantKirchhoff> {
     interface: Option<MlsInterpolation>,
     external: Vec<[f64; 2]>,
     last_report: AdvanceReport,
-    /// Displacements at the start of the last `advance` [m].
-    u_start: Vec<[f64; 2]>,
-    /// `v̄ = (u − u_start)/Δt_c` of the last `advance` [m/s]; `None` before the first one and
-    /// after a `restore`.
+    /// `v̄ = (u(t_n + Δt_c) − u(t_n))/Δt_c` of the last `advance` [m/s]; `None` before the
+    /// first one and after a `restore`.
     window_mean_velocity: Option<Vec<[f64; 2]>>,
 }
 
@@ -51,7 +49,6 @@ impl<K: Kernel, M: Material> TlsphSolid<K, M> {
             interface: None,
             plate,
             last_report: AdvanceReport::default(),
-            u_start: Vec::new(),
             window_mean_velocity: None,
         }
     }
@@ -133,21 +130,18 @@ impl<K: Kernel, M: Material> SolidParticipant for TlsphSolid<K, M> {
         }
         self.external.copy_from_slice(self.plate.body_forces());
         h.spread(forces, &mut self.external);
-        self.u_start.clone_from(&self.state.u);
+        // The buffer holds u(t_n) during the advance, then becomes v̄.
+        let mut mean = self.window_mean_velocity.take().unwrap_or_default();
+        mean.clone_from(&self.state.u);
         self.last_report =
             self.integrator
                 .advance(&self.plate, &mut self.state, window, &self.external, 0.0)?;
         // window > 0 here: the integrator refuses anything else
         let inv_dt = 1.0 / window;
-        let mean = self.window_mean_velocity.get_or_insert_with(Vec::new);
-        mean.clear();
-        mean.extend(
-            self.state
-                .u
-                .iter()
-                .zip(&self.u_start)
-                .map(|(u, u0)| [(u[0] - u0[0]) * inv_dt, (u[1] - u0[1]) * inv_dt]),
-        );
+        for (m, u) in mean.iter_mut().zip(&self.state.u) {
+            *m = [(u[0] - m[0]) * inv_dt, (u[1] - m[1]) * inv_dt];
+        }
+        self.window_mean_velocity = Some(mean);
         Ok(())
     }
 
