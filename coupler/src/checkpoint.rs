@@ -42,7 +42,8 @@ use serde::de::DeserializeOwned;
 
 /// Version of the container and of the states inside it. Bump on any change of a serialized
 /// state type.
-pub const FORMAT_VERSION: u32 = 1;
+/// (2: the coupler state carries the run's timing totals, session 6.)
+pub const FORMAT_VERSION: u32 = 2;
 
 const MAGIC: [u8; 8] = *b"FSIRSTRT";
 const HEADER_LEN: usize = 56;

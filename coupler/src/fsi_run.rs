@@ -315,8 +315,9 @@ struct CouplerState {
     iterations_len: u64,
     /// The steady-stop test's samples.
     steady: Option<SteadyMonitor>,
-    /// Wall time of the run up to the checkpoint, over all earlier segments [s].
-    wall_time_s: f64,
+    /// Wall time and its split of the run up to the checkpoint, over all earlier segments
+    /// (`timing.wall_s` is the run's wall time so far).
+    timing: LoopTiming,
     /// Number of times the run was resumed before.
     resumed: u32,
 }
@@ -450,7 +451,7 @@ fn couple(
         coupling_len: 0,
         iterations_len: 0,
         steady: steady_monitor(case),
-        wall_time_s: 0.0,
+        timing: LoopTiming::default(),
         resumed: 0,
     };
     let resumed = resume.is_some();
@@ -483,7 +484,8 @@ fn couple(
             IterationLog::create(&iterations_path).map_err(|e| plain(e.into()))?,
         )
     };
-    let wall_before = st.wall_time_s;
+    let timing_before = st.timing;
+    let wall_before = timing_before.wall_s;
     let t_first = st.t;
     let mut last_progress = Instant::now();
 
@@ -492,13 +494,22 @@ fn couple(
     let loop_start = Instant::now();
     let at_loop_start = [pair.link.timing(FLUID), pair.link.timing(solid.name())];
     let timings = std::cell::Cell::new(at_loop_start);
+    // The split so far, over all segments of the run.
+    let totals = |now: [LinkTiming; 2]| {
+        timing_before.plus(LoopTiming::segment(
+            at_loop_start,
+            now,
+            loop_start.elapsed(),
+            start.elapsed(),
+        ))
+    };
     let partial = |scheme: &CouplingLoop, t: f64| {
         let mut s = Summary::new(&case.name, RunStatus::Failed);
         s.sim_time_s = t;
+        s.wall_time_s = wall_before + start.elapsed().as_secs_f64();
         s.coupling = Some(coupling_summary(case, scheme));
-        let (wall, loop_s) = (start.elapsed(), loop_start.elapsed());
-        let timing = timing_json(at_loop_start, timings.get(), loop_s, wall);
-        s.extra.insert("timing".into(), timing);
+        s.extra
+            .insert("timing".into(), totals(timings.get()).to_json());
         s
     };
     let tol = 1e-9 * window;
@@ -591,8 +602,11 @@ fn couple(
             st.probes_len = file_len(&probes_path).map_err(&plain)?;
             st.coupling_len = file_len(&coupling_path).map_err(&plain)?;
             st.iterations_len = file_len(&iterations_path).map_err(&plain)?;
-            st.wall_time_s = wall_before + start.elapsed().as_secs_f64();
-            write_checkpoint(&mut pair, run_dir, case, &st, log).map_err(|e| {
+            let solid_name = solid.name();
+            let stamp = |pair: &RemotePair<_>| {
+                totals([pair.link.timing(FLUID), pair.link.timing(solid_name)])
+            };
+            write_checkpoint(&mut pair, run_dir, case, &mut st, stamp, log).map_err(|e| {
                 let mut s = partial(&scheme, t1);
                 s.extra
                     .insert("checkpoint_error".into(), e.to_string().into());
@@ -614,9 +628,7 @@ fn couple(
             Some(partial(&scheme, t_reached)),
         ))
     })?;
-    let loop_s = loop_start.elapsed();
-    let fluid_timing = pair.link.timing(FLUID);
-    let solid_timing = pair.link.timing(solid.name());
+    let timing = totals([pair.link.timing(FLUID), pair.link.timing(solid.name())]);
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
     summary.sim_time_s = t_reached;
     summary.threads = opts
@@ -630,10 +642,8 @@ fn couple(
     summary.solid =
         Some(solid.solid_summary(s.first().copied().unwrap_or(solid_size as f64) as u64));
     summary.coupling = Some(coupling_summary(case, &scheme));
-    let wall = start.elapsed();
-    summary.wall_time_s = wall_before + wall.as_secs_f64();
-    let timing = timing_json(at_loop_start, [fluid_timing, solid_timing], loop_s, wall);
-    summary.extra.insert("timing".into(), timing);
+    summary.wall_time_s = timing.wall_s;
+    summary.extra.insert("timing".into(), timing.to_json());
     if resumed {
         summary.extra.insert(
             "restart".into(),
@@ -672,12 +682,14 @@ fn couple(
 
 /// Writes one checkpoint generation (the state at the start of window `st.next_window`): the
 /// participants' files first, then `coupler.bin` atomically (the commit), then the previous
-/// generation is removed.
+/// generation is removed. `stamp` gives the run's timing totals once the participants have
+/// saved (so that the saved totals count the save requests, as an uninterrupted run does).
 fn write_checkpoint<T: crate::transport::CouplerTransport>(
     pair: &mut RemotePair<T>,
     run_dir: &RunDir,
     case: &Case,
-    st: &CouplerState,
+    st: &mut CouplerState,
+    stamp: impl FnOnce(&RemotePair<T>) -> LoopTiming,
     log: &mut fsi_reference::LogWriter,
 ) -> Result<(), FsiRunError> {
     let saved = Instant::now();
@@ -690,6 +702,7 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
             stage: "writing the participants' restart files",
             source,
         })?;
+    st.timing = stamp(pair);
     let path = checkpoint::dir(run_dir.path()).join(checkpoint::COUPLER_FILE);
     let header = checkpoint::FileHeader {
         writer: COUPLER.to_owned(),
@@ -697,7 +710,7 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
         window: st.next_window,
         t: st.t,
     };
-    let bytes = checkpoint::write_file(&path, &header, st)?;
+    let bytes = checkpoint::write_file(&path, &header, &*st)?;
     checkpoint::remove_other_generations(run_dir.path(), st.next_window);
     log.from(
         "fsi",
@@ -714,30 +727,63 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
     Ok(())
 }
 
-/// summary.json's `timing` [s]: `fluid_busy_s`, `solid_busy_s`: the participants' handler
-/// times in the window loop; `transport_s`: the rest of the loop's wall time `loop_s`, i.e.
-/// transport and wake-ups plus the coupler's own work per window (acceleration, CSV lines): an
-/// upper bound of the transport cost, except that the solid's handlers of the commands sent to
-/// both at once (Accept, Write) overlap the fluid's and are subtracted too, which can
-/// only lower it by that (small) handler time; `coupler_s`: the time outside the loop
-/// (start-up: processes, solver set-up, `Setup`; `Finish`); `calls`: requests in the loop.
-fn timing_json(
-    at_start: [LinkTiming; 2],
-    now: [LinkTiming; 2],
-    loop_s: Duration,
-    wall: Duration,
-) -> serde_json::Value {
-    let busy = |k: usize| now[k].busy_s - at_start[k].busy_s;
-    let (loop_s, wall) = (loop_s.as_secs_f64(), wall.as_secs_f64());
-    serde_json::json!({
-        "fluid_busy_s": busy(0),
-        "solid_busy_s": busy(1),
-        "transport_s": (loop_s - busy(0) - busy(1)).max(0.0),
-        "coupler_s": wall - loop_s,
-        "loop_s": loop_s,
-        "calls": now[0].calls + now[1].calls - at_start[0].calls - at_start[1].calls,
-        "wall_s": wall,
-    })
+/// The window loop's wall time and its split, summed over the segments of a run (a resumed
+/// run adds the totals saved in its checkpoint), as summary.json's `timing` [s]:
+/// `fluid_busy_s`, `solid_busy_s`: the participants' handler times in the window loop;
+/// `transport_s`: the rest of the loop's wall time `loop_s`, i.e. transport and wake-ups plus
+/// the coupler's own work per window (acceleration, CSV lines): an upper bound of the transport
+/// cost, except that the solid's handlers of the commands sent to both at once (Accept, Write)
+/// overlap the fluid's and are subtracted too, which can only lower it by that (small) handler
+/// time; `coupler_s`: the time outside the loop (start-up: processes, solver set-up, `Setup`,
+/// `Load`; `Finish`); `calls`: requests in the loop; `wall_s`: the run's wall time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+struct LoopTiming {
+    fluid_busy_s: f64,
+    solid_busy_s: f64,
+    loop_s: f64,
+    wall_s: f64,
+    calls: u64,
+}
+
+impl LoopTiming {
+    /// One segment: the link counters at the loop start and now, the loop's and the segment's
+    /// wall time.
+    fn segment(
+        at_start: [LinkTiming; 2],
+        now: [LinkTiming; 2],
+        loop_s: Duration,
+        wall: Duration,
+    ) -> Self {
+        Self {
+            fluid_busy_s: now[0].busy_s - at_start[0].busy_s,
+            solid_busy_s: now[1].busy_s - at_start[1].busy_s,
+            loop_s: loop_s.as_secs_f64(),
+            wall_s: wall.as_secs_f64(),
+            calls: now[0].calls + now[1].calls - at_start[0].calls - at_start[1].calls,
+        }
+    }
+
+    fn plus(self, o: Self) -> Self {
+        Self {
+            fluid_busy_s: self.fluid_busy_s + o.fluid_busy_s,
+            solid_busy_s: self.solid_busy_s + o.solid_busy_s,
+            loop_s: self.loop_s + o.loop_s,
+            wall_s: self.wall_s + o.wall_s,
+            calls: self.calls + o.calls,
+        }
+    }
+
+    fn to_json(self) -> serde_json::Value {
+        serde_json::json!({
+            "fluid_busy_s": self.fluid_busy_s,
+            "solid_busy_s": self.solid_busy_s,
+            "transport_s": (self.loop_s - self.fluid_busy_s - self.solid_busy_s).max(0.0),
+            "coupler_s": (self.wall_s - self.loop_s).max(0.0),
+            "loop_s": self.loop_s,
+            "calls": self.calls,
+            "wall_s": self.wall_s,
+        })
+    }
 }
 
 /// `coupling_iterations.csv`: one row per sub-iteration (`window, t, iteration, residual,
@@ -964,7 +1010,7 @@ pub fn fork_checkpoint(
         coupling_len: len("coupling.csv")?,
         iterations_len: len("coupling_iterations.csv")?,
         steady: steady_monitor(case),
-        wall_time_s: 0.0,
+        timing: LoopTiming::default(),
         resumed: 0,
     };
     let path = checkpoint::dir(run_dir.path()).join(checkpoint::COUPLER_FILE);
@@ -981,7 +1027,7 @@ pub fn fork_checkpoint(
         parent_window_s,
         window: index,
         fluid_steps_before: saved.fluid_steps,
-        parent_wall_time_s: saved.wall_time_s,
+        parent_wall_time_s: saved.timing.wall_s,
         reset,
     })
 }

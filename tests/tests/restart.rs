@@ -121,6 +121,13 @@ fn a_run_killed_after_a_checkpoint_resumes_to_the_same_results_bit_for_bit() {
         s["coupling"]["iterations_mean"],
         r["coupling"]["iterations_mean"]
     );
+    // The timing split covers both segments: the requests up to the checkpoint (saved in it)
+    // plus those after the resume are the uninterrupted run's, and the wall time is the sum.
+    assert_eq!(s["timing"]["calls"], r["timing"]["calls"], "{s}");
+    let before = s["restart"]["wall_time_before_s"].as_f64().unwrap();
+    let wall = s["timing"]["wall_s"].as_f64().unwrap();
+    assert!(before > 0.0 && wall > before, "{s}");
+    assert_eq!(s["wall_time_s"], s["timing"]["wall_s"], "{s}");
     for f in [
         "probes.csv",
         "coupling.csv",
