@@ -98,6 +98,17 @@ enum BenchCommand {
         #[arg(long, default_value_t = 3.0)]
         seconds: f64,
     },
+    /// The machine's own ceiling: a compute-bound, a memory-bound and a fork–join kernel on
+    /// 1 and 2 threads, so that the fluid's thread speed-up can be read against what the
+    /// machine gives perfectly parallel work.
+    Machine {
+        /// Thread counts (default 1,2); speed-ups are against the first.
+        #[arg(long, value_delimiter = ',')]
+        threads: Vec<usize>,
+        /// Wall-time budget per measurement [s].
+        #[arg(long, default_value_t = 3.0)]
+        seconds: f64,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -448,6 +459,18 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
                 Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
             })
             .context("fluid benchmark failed")?;
+        }
+        BenchCommand::Machine { threads, seconds } => {
+            let threads = if threads.is_empty() {
+                vec![1, 2]
+            } else {
+                threads
+            };
+            fluid_sph::bench::machine(&threads, seconds, |r| match serde_json::to_string(r) {
+                Ok(line) => println!("{line}"),
+                Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
+            })
+            .context("machine benchmark failed")?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -188,3 +188,128 @@ fn load_average() -> Option<f64> {
         .parse()
         .ok()
 }
+
+/// One line of `fsi bench machine`: how well *this machine* runs perfectly parallel work on
+/// 1 and 2 threads, the ceiling against which the fluid's thread speed-up is judged.
+#[derive(Clone, Debug, Serialize)]
+pub struct MachineResult {
+    /// `compute` (a register-resident chain of √ and ÷ per item, as in the SPH pair terms;
+    /// no memory traffic), `stream` (sum of a 256 MiB array: memory bandwidth) or
+    /// `fork_join` (a parallel loop of two `compute` tasks of about 20 µs each, the grain of
+    /// the fluid's smallest loops: the cost of waking and joining the second worker).
+    pub kernel: &'static str,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time per item [ns] (`compute`: one √-÷ chain of 64 links; `stream`: one f64;
+    /// `fork_join`: one parallel loop of two tasks).
+    pub ns_per_item: f64,
+    /// Process CPU time per item [ns] (all threads; /proc/self/stat, Linux).
+    pub cpu_ns_per_item: Option<f64>,
+    /// Wall-time speed-up against the first thread count measured for this kernel.
+    pub speedup: Option<f64>,
+    /// Items timed.
+    pub items: u64,
+    /// Load average (1 min) when the measurement ended (Linux).
+    pub load_average: Option<f64>,
+}
+
+/// Links of the √-÷ chain per `compute` item.
+const CHAIN_LINKS: usize = 64;
+/// Items per `compute` round (split over the pool in chunks of 4096).
+const COMPUTE_ITEMS: usize = 1 << 20;
+/// Parallel loops per `fork_join` round.
+const FORK_JOIN_LOOPS: usize = 100;
+/// `compute` items per task of a `fork_join` loop (two tasks, about 20 µs each here).
+const FORK_JOIN_TASK_ITEMS: usize = 32;
+/// f64 values in the `stream` array (256 MiB, far larger than any cache level here).
+const STREAM_LEN: usize = 1 << 25;
+
+/// One `compute` item: the chain x ← x/2 + 1/(1 + √x) of [`CHAIN_LINKS`] dependent links, one √
+/// and one ÷ each (the operations that bound the SPH pair terms).
+fn chain(i: usize) -> f64 {
+    let mut x = 1.0 + i as f64 * 1e-7;
+    for _ in 0..CHAIN_LINKS {
+        x = x.mul_add(0.5, 1.0 / (1.0 + x.sqrt()));
+    }
+    x
+}
+
+/// The machine-ceiling benchmark: each kernel on each thread count, for `seconds` of wall time
+/// each; `each` is called with every result as soon as it is measured.
+pub fn machine(
+    threads: &[usize],
+    seconds: f64,
+    mut each: impl FnMut(&MachineResult),
+) -> Result<Vec<MachineResult>, SphError> {
+    use rayon::prelude::*;
+    use std::hint::black_box;
+    let stream: Vec<f64> = (0..STREAM_LEN).map(|i| (i % 7) as f64).collect();
+    let mut out = Vec::new();
+    for kernel in ["compute", "stream", "fork_join"] {
+        let mut first: Option<f64> = None;
+        for &t in threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| SphError::Setup(format!("thread pool: {e}")))?;
+            let round = || -> u64 {
+                match kernel {
+                    "compute" => {
+                        let s: f64 = (0..COMPUTE_ITEMS)
+                            .into_par_iter()
+                            .with_min_len(4096)
+                            .map(chain)
+                            .sum();
+                        black_box(s);
+                        COMPUTE_ITEMS as u64
+                    }
+                    "stream" => {
+                        let s: f64 = stream
+                            .par_chunks(1 << 16)
+                            .map(|c| c.iter().sum::<f64>())
+                            .sum();
+                        black_box(s);
+                        STREAM_LEN as u64
+                    }
+                    _ => {
+                        for _ in 0..FORK_JOIN_LOOPS {
+                            let s: f64 = (0..2 * FORK_JOIN_TASK_ITEMS)
+                                .into_par_iter()
+                                .with_min_len(FORK_JOIN_TASK_ITEMS)
+                                .map(chain)
+                                .sum();
+                            black_box(s);
+                        }
+                        FORK_JOIN_LOOPS as u64
+                    }
+                }
+            };
+            pool.install(|| {
+                round();
+            });
+            let cpu0 = process_cpu_seconds();
+            let start = Instant::now();
+            let mut items = 0u64;
+            while items == 0 || start.elapsed().as_secs_f64() < seconds {
+                items += pool.install(round);
+            }
+            let wall = start.elapsed().as_secs_f64();
+            let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
+            let ns = wall * 1e9 / items as f64;
+            let speedup = first.map(|f| f / ns);
+            first.get_or_insert(ns);
+            let r = MachineResult {
+                kernel,
+                threads: t,
+                ns_per_item: ns,
+                cpu_ns_per_item: cpu.map(|c| c * 1e9 / items as f64),
+                speedup,
+                items,
+                load_average: load_average(),
+            };
+            each(&r);
+            out.push(r);
+        }
+    }
+    Ok(out)
+}
