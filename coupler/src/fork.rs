@@ -8,8 +8,10 @@
 //! measures.
 //!
 //! Only settings that do not change what the saved state *means* may differ from the parent's
-//! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap) and the run's end
-//! time and output intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
+//! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap), the solid's
+//! generalized-α spectral radius `solid.rho_inf` (the saved state u, v, a is the same for any
+//! ρ∞; only how the next steps damp high frequencies changes) and the run's end time and output
+//! intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
 //! would need a different state; such a difference is an error naming the key. What the
 //! coupler's own state keeps and resets is described at [`crate::fsi_run::fork_checkpoint`].
 
@@ -23,6 +25,7 @@ use crate::fsi_run::{ForkStart, FsiRunError, fork_checkpoint};
 /// Keys (or key prefixes ending in `.`) that a fork may change.
 pub const FORKABLE: &[&str] = &[
     "coupling.",
+    "solid.rho_inf",
     "run.end_time",
     "run.output_interval",
     "run.probe_interval",
@@ -47,8 +50,8 @@ pub enum ForkError {
     /// A setting other than [`FORKABLE`] differs from the parent's.
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
-         may only change coupling.* and run.end_time/output_interval/probe_interval/\
-         checkpoint_interval (the saved state depends on everything else); start a new run \
+         may only change coupling.*, solid.rho_inf and run.end_time/output_interval/\
+         probe_interval/checkpoint_interval (the saved state depends on everything else); start a new run \
          for another {key}"
     )]
     NotForkable {
@@ -224,10 +227,11 @@ mod tests {
     }
 
     #[test]
-    fn only_coupling_and_output_keys_are_forkable() {
+    fn only_coupling_integrator_and_output_keys_are_forkable() {
         for k in [
             "coupling.window",
             "coupling.scheme",
+            "solid.rho_inf",
             "run.end_time",
             "run.probe_interval",
         ] {
@@ -237,6 +241,8 @@ mod tests {
             "fluid.dx",
             "solid.model",
             "solid.density",
+            "solid.shear_modulus",
+            "solid.fem.nx",
             "run.probes",
             "name",
             "couplingx",
