@@ -455,7 +455,7 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
                 opts.threads = threads;
             }
             fluid_sph::bench::bench(&opts, |r| match serde_json::to_string(r) {
-                Ok(line) => println!("{line}"),
+                Ok(line) => print_json_line(&line),
                 Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
             })
             .context("fluid benchmark failed")?;
@@ -467,13 +467,25 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
                 threads
             };
             fluid_sph::bench::machine(&threads, seconds, |r| match serde_json::to_string(r) {
-                Ok(line) => println!("{line}"),
+                Ok(line) => print_json_line(&line),
                 Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
             })
             .context("machine benchmark failed")?;
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One JSON line of a benchmark on stdout. A closed pipe (`fsi bench … | head`) ends the
+/// process quietly instead of panicking in `println!`.
+fn print_json_line(line: &str) {
+    use std::io::Write;
+    if let Err(e) = writeln!(std::io::stdout().lock(), "{line}") {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("fsi bench: cannot print a result: {e}");
+    }
 }
 
 /// Prints the comparison table of a report and where its files are.

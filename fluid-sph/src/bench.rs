@@ -193,11 +193,8 @@ fn load_average() -> Option<f64> {
 /// 1 and 2 threads, the ceiling against which the fluid's thread speed-up is judged.
 #[derive(Clone, Debug, Serialize)]
 pub struct MachineResult {
-    /// `compute` (a register-resident chain of √ and ÷ per item, as in the SPH pair terms;
-    /// no memory traffic), `stream` (sum of a 256 MiB array: memory bandwidth) or
-    /// `fork_join` (a parallel loop of two `compute` tasks of about 20 µs each, the grain of
-    /// the fluid's smallest loops: the cost of waking and joining the second worker).
-    pub kernel: &'static str,
+    /// Which kernel ([`MachineKernel`]; serialised as `compute`, `stream` or `fork_join`).
+    pub kernel: MachineKernel,
     /// Worker threads.
     pub threads: usize,
     /// Wall time per item [ns] (`compute`: one √-÷ chain of 64 links; `stream`: one f64;
@@ -211,6 +208,61 @@ pub struct MachineResult {
     pub items: u64,
     /// Load average (1 min) when the measurement ended (Linux).
     pub load_average: Option<f64>,
+}
+
+/// The kernels of [`machine`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MachineKernel {
+    /// A register-resident chain of √ and ÷ per item, as in the SPH pair terms; no memory
+    /// traffic.
+    Compute,
+    /// The sum of a 256 MiB array: memory bandwidth.
+    Stream,
+    /// A parallel loop of two `compute` tasks of about 20 µs each, the grain of the fluid's
+    /// smallest loops: the cost of waking and joining the second worker.
+    ForkJoin,
+}
+
+impl MachineKernel {
+    /// All kernels, in the order they are measured.
+    pub const ALL: [Self; 3] = [Self::Compute, Self::Stream, Self::ForkJoin];
+
+    /// One round of the kernel on the current pool; returns the items it did.
+    fn round(self, stream: &[f64]) -> u64 {
+        use rayon::prelude::*;
+        use std::hint::black_box;
+        match self {
+            Self::Compute => {
+                let s: f64 = (0..COMPUTE_ITEMS)
+                    .into_par_iter()
+                    .with_min_len(4096)
+                    .map(chain)
+                    .sum();
+                black_box(s);
+                COMPUTE_ITEMS as u64
+            }
+            Self::Stream => {
+                let s: f64 = stream
+                    .par_chunks(1 << 16)
+                    .map(|c| c.iter().sum::<f64>())
+                    .sum();
+                black_box(s);
+                stream.len() as u64
+            }
+            Self::ForkJoin => {
+                for _ in 0..FORK_JOIN_LOOPS {
+                    let s: f64 = (0..2 * FORK_JOIN_TASK_ITEMS)
+                        .into_par_iter()
+                        .with_min_len(FORK_JOIN_TASK_ITEMS)
+                        .map(chain)
+                        .sum();
+                    black_box(s);
+                }
+                FORK_JOIN_LOOPS as u64
+            }
+        }
+    }
 }
 
 /// Links of the √-÷ chain per `compute` item.
@@ -241,49 +293,16 @@ pub fn machine(
     seconds: f64,
     mut each: impl FnMut(&MachineResult),
 ) -> Result<Vec<MachineResult>, SphError> {
-    use rayon::prelude::*;
-    use std::hint::black_box;
     let stream: Vec<f64> = (0..STREAM_LEN).map(|i| (i % 7) as f64).collect();
     let mut out = Vec::new();
-    for kernel in ["compute", "stream", "fork_join"] {
+    for kernel in MachineKernel::ALL {
         let mut first: Option<f64> = None;
         for &t in threads {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
                 .build()
                 .map_err(|e| SphError::Setup(format!("thread pool: {e}")))?;
-            let round = || -> u64 {
-                match kernel {
-                    "compute" => {
-                        let s: f64 = (0..COMPUTE_ITEMS)
-                            .into_par_iter()
-                            .with_min_len(4096)
-                            .map(chain)
-                            .sum();
-                        black_box(s);
-                        COMPUTE_ITEMS as u64
-                    }
-                    "stream" => {
-                        let s: f64 = stream
-                            .par_chunks(1 << 16)
-                            .map(|c| c.iter().sum::<f64>())
-                            .sum();
-                        black_box(s);
-                        STREAM_LEN as u64
-                    }
-                    _ => {
-                        for _ in 0..FORK_JOIN_LOOPS {
-                            let s: f64 = (0..2 * FORK_JOIN_TASK_ITEMS)
-                                .into_par_iter()
-                                .with_min_len(FORK_JOIN_TASK_ITEMS)
-                                .map(chain)
-                                .sum();
-                            black_box(s);
-                        }
-                        FORK_JOIN_LOOPS as u64
-                    }
-                }
-            };
+            let round = || kernel.round(&stream);
             pool.install(|| {
                 round();
             });
@@ -312,4 +331,29 @@ pub fn machine(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn machine_kernels_serialise_under_their_documented_names() {
+        let names: Vec<String> = MachineKernel::ALL
+            .iter()
+            .map(|k| serde_json::to_string(k).unwrap_or_default())
+            .collect();
+        assert_eq!(names, ["\"compute\"", "\"stream\"", "\"fork_join\""]);
+    }
+
+    #[test]
+    fn the_chain_is_a_contraction_to_its_fixed_point() {
+        // g(x) = x/2 + 1/(1 + √x) has g(1) = 1 and g′(1) = 1/2 − 1/8 = 3/8, so the map contracts
+        // by 3/8 per link: every item starts in [1, 1.11) and ends at 1, so no input makes
+        // the timed work degenerate (NaN, overflow, subnormals).
+        for i in [0, 1, 1 << 19, COMPUTE_ITEMS - 1] {
+            let x = chain(i);
+            assert!((x - 1.0).abs() < 1e-12, "item {i}: {x}");
+        }
+    }
 }
