@@ -454,11 +454,7 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
             if !threads.is_empty() {
                 opts.threads = threads;
             }
-            fluid_sph::bench::bench(&opts, |r| match serde_json::to_string(r) {
-                Ok(line) => print_json_line(&line),
-                Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
-            })
-            .context("fluid benchmark failed")?;
+            fluid_sph::bench::bench(&opts, print_json_line).context("fluid benchmark failed")?;
         }
         BenchCommand::Machine { threads, seconds } => {
             let threads = if threads.is_empty() {
@@ -466,20 +462,21 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
             } else {
                 threads
             };
-            fluid_sph::bench::machine(&threads, seconds, |r| match serde_json::to_string(r) {
-                Ok(line) => print_json_line(&line),
-                Err(e) => eprintln!("fsi bench: cannot print a result: {e}"),
-            })
-            .context("machine benchmark failed")?;
+            fluid_sph::bench::machine(&threads, seconds, print_json_line)
+                .context("machine benchmark failed")?;
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// One JSON line of a benchmark on stdout. A closed pipe (`fsi bench … | head`) ends the
-/// process quietly instead of panicking in `println!`.
-fn print_json_line(line: &str) {
+/// One benchmark result as a JSON line on stdout. A closed pipe (`fsi bench … | head`) ends
+/// the process quietly instead of panicking in `println!`.
+fn print_json_line<T: serde::Serialize>(result: &T) {
     use std::io::Write;
+    let line = match serde_json::to_string(result) {
+        Ok(line) => line,
+        Err(e) => return eprintln!("fsi bench: cannot print a result: {e}"),
+    };
     if let Err(e) = writeln!(std::io::stdout().lock(), "{line}") {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
             std::process::exit(0);

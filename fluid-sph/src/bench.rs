@@ -302,15 +302,12 @@ pub fn machine(
                 .num_threads(t)
                 .build()
                 .map_err(|e| SphError::Setup(format!("thread pool: {e}")))?;
-            let round = || kernel.round(&stream);
-            pool.install(|| {
-                round();
-            });
+            pool.install(|| kernel.round(&stream)); // warm-up: pages, caches, workers
             let cpu0 = process_cpu_seconds();
             let start = Instant::now();
             let mut items = 0u64;
             while items == 0 || start.elapsed().as_secs_f64() < seconds {
-                items += pool.install(round);
+                items += pool.install(|| kernel.round(&stream));
             }
             let wall = start.elapsed().as_secs_f64();
             let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
