@@ -83,6 +83,21 @@ enum SolidChoice {
     Sph,
 }
 
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum PassClockChoice {
+    Wall,
+    ThreadCpu,
+}
+
+impl From<PassClockChoice> for fluid_sph::solver::PassClock {
+    fn from(c: PassClockChoice) -> Self {
+        match c {
+            PassClockChoice::Wall => Self::Wall,
+            PassClockChoice::ThreadCpu => Self::ThreadCpu,
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum BenchCommand {
     /// One full fluid time step at the acoustic limit (all passes and the neighbour search),
@@ -97,6 +112,11 @@ enum BenchCommand {
         /// Wall-time budget per measurement [s].
         #[arg(long, default_value_t = 3.0)]
         seconds: f64,
+        /// Also time every pass on this clock (`pass_us_per_particle_step`): `wall` for the
+        /// elapsed time of each pass (per-pass thread speed-up), `thread-cpu` for the CPU time
+        /// of the thread that drives the step (robust to other load, whole cost at 1 thread).
+        #[arg(long, value_enum)]
+        passes: Option<PassClockChoice>,
     },
     /// The machine's own ceiling: a compute-bound, a memory-bound and a fork–join kernel on
     /// 1 and 2 threads, so that the fluid's thread speed-up can be read against what the
@@ -443,9 +463,11 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
             dx,
             threads,
             seconds,
+            passes,
         } => {
             let mut opts = fluid_sph::bench::BenchOptions {
                 seconds,
+                pass_timing: passes.map(Into::into),
                 ..Default::default()
             };
             if !dx.is_empty() {

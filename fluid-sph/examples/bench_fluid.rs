@@ -1,4 +1,4 @@
-//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S] [--passes]]`:
+//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S] [--passes | --passes-wall]]`:
 //! one JSON line per size and thread count (see `fluid_sph::bench`).
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -13,7 +13,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 i += 1;
                 threads.push(args.get(i).ok_or("--threads needs a value")?.parse()?);
             }
-            "--passes" => opts.pass_timing = true,
+            "--passes" => opts.pass_timing = Some(fluid_sph::solver::PassClock::ThreadCpu),
+            "--passes-wall" => opts.pass_timing = Some(fluid_sph::solver::PassClock::Wall),
             "--seconds" => {
                 i += 1;
                 opts.seconds = args.get(i).ok_or("--seconds needs a value")?.parse()?;

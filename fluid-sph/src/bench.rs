@@ -45,8 +45,9 @@ pub struct BenchResult {
     pub cfl_acoustic: f64,
     /// h/Δx.
     pub h_over_dx: f64,
-    /// With `BenchOptions::pass_timing`: CPU time of the stepping worker thread per pass, per
-    /// fluid particle per step [µs] (the whole cost with one thread).
+    /// With `BenchOptions::pass_timing`: time per pass on that clock, per fluid particle per
+    /// step [µs] (thread CPU: the stepping worker only, the whole cost with one thread; wall:
+    /// the elapsed time of each pass).
     pub pass_us_per_particle_step: Option<crate::solver::PassTimes>,
 }
 
@@ -61,8 +62,8 @@ pub struct BenchOptions {
     pub seconds: f64,
     /// Untimed warm-up steps (default 10).
     pub warmup: usize,
-    /// Time every pass (thread CPU clock; default false).
-    pub pass_timing: bool,
+    /// Time every pass on this clock (default `None`: off).
+    pub pass_timing: Option<crate::solver::PassClock>,
 }
 
 impl Default for BenchOptions {
@@ -72,7 +73,7 @@ impl Default for BenchOptions {
             threads: vec![1, 2],
             seconds: 3.0,
             warmup: 10,
-            pass_timing: false,
+            pass_timing: None,
         }
     }
 }
@@ -143,7 +144,7 @@ pub fn bench(
                 memory_bytes_per_particle: solver.memory_bytes() as f64 / n as f64,
                 cfl_acoustic: params.cfl_acoustic,
                 h_over_dx: params.h_over_dx,
-                pass_us_per_particle_step: opts.pass_timing.then(|| {
+                pass_us_per_particle_step: opts.pass_timing.map(|_| {
                     let t = solver.pass_times();
                     let f = 1e6 / (t.steps.max(1) as f64 * n as f64);
                     crate::solver::PassTimes {
@@ -156,7 +157,6 @@ pub fn bench(
                         kick: t.kick * f,
                         continuity: t.continuity * f,
                         shift: t.shift * f,
-                        check: t.check * f,
                         steps: t.steps,
                     }
                 }),

@@ -102,14 +102,14 @@ impl Grid {
     /// the solver's geometric checks, not here).
     #[inline(always)]
     pub fn cell_coords(&self, p: [f64; 2]) -> (usize, usize) {
-        let fx = ((p[0] - self.origin[0]) * self.inv_cell[0]).floor();
-        let fy = ((p[1] - self.origin[1]) * self.inv_cell[1]).floor();
+        let fx = floor_i64((p[0] - self.origin[0]) * self.inv_cell[0]);
+        let fy = floor_i64((p[1] - self.origin[1]) * self.inv_cell[1]);
         let ix = if self.periodic_length.is_some() {
-            (fx as i64).rem_euclid(self.nx as i64) as usize
+            fx.rem_euclid(self.nx as i64) as usize
         } else {
-            fx.clamp(0.0, (self.nx - 1) as f64) as usize
+            fx.clamp(0, self.nx as i64 - 1) as usize
         };
-        let iy = fy.clamp(0.0, (self.ny - 1) as f64) as usize;
+        let iy = fy.clamp(0, self.ny as i64 - 1) as usize;
         (ix, iy)
     }
 
@@ -147,6 +147,15 @@ impl Grid {
     }
 }
 
+/// ⌊x⌋ as an integer (saturating at the ends of i64; NaN gives 0), without the libm call that
+/// `f64::floor` compiles to on baseline x86-64 (no SSE4.1 `roundsd`): the cell of every
+/// particle is found in every step, and the call cost 10 ns per particle.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64; // rounds toward zero
+    t.saturating_sub(((t as f64) > x) as i64)
+}
+
 /// Cell start offsets of one particle set sorted by cell.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct CellList {
@@ -155,6 +164,29 @@ pub struct CellList {
     /// `cell_start[c]..cell_start[c + 1]` are the particles of cell c (len = cells + 1).
     pub cell_start: Vec<u32>,
     counts: Vec<u32>,
+    /// Per-chunk histograms and write cursors of the parallel sort (chunk-major); scratch, not
+    /// part of the state.
+    #[serde(skip, default)]
+    chunk_counts: Vec<u32>,
+}
+
+/// Below this many particles [`CellList::sort`] runs on one thread.
+const PARALLEL_SORT_MIN: usize = 32_768;
+
+/// A raw pointer to the `order` array that the chunks of the parallel scatter share.
+#[derive(Clone, Copy)]
+struct ScatterTarget(*mut u32);
+// SAFETY: the chunks write disjoint slots (see `CellList::sort`); nothing reads them meanwhile.
+unsafe impl Send for ScatterTarget {}
+unsafe impl Sync for ScatterTarget {}
+
+impl ScatterTarget {
+    /// The pointer (a method, so that closures capture the whole `Sync` wrapper and not the
+    /// bare pointer field).
+    #[inline(always)]
+    fn ptr(self) -> *mut u32 {
+        self.0
+    }
 }
 
 /// Marks a particle to be dropped by [`CellList::sort`].
@@ -168,13 +200,33 @@ impl CellList {
             grid,
             cell_start: vec![0; n + 1],
             counts: vec![0; n],
+            chunk_counts: Vec::new(),
         }
     }
 
     /// Stable counting sort of particles by their cell indices `cells` (one per particle; [`DROP`]
     /// removes the particle). Fills `order` with `order[new] = old` and updates `cell_start`.
     /// O(N + cells).
+    ///
+    /// On more than one rayon thread and at least 32 768 particles the particles are cut into one
+    /// contiguous chunk per thread: each chunk counts its own histogram, an exclusive prefix sum
+    /// over (cell, chunk) in that order gives every chunk its write cursor in every cell, and the
+    /// chunks scatter in parallel. A stable sort has one result, so `order` is the same for any
+    /// chunk count (deterministic across thread counts).
     pub fn sort(&mut self, cells: &[u32], order: &mut Vec<u32>) {
+        let chunks = if cells.len() >= PARALLEL_SORT_MIN {
+            rayon::current_num_threads().max(1)
+        } else {
+            1
+        };
+        if chunks == 1 {
+            self.sort_serial(cells, order);
+        } else {
+            self.sort_chunked(cells, order, chunks);
+        }
+    }
+
+    fn sort_serial(&mut self, cells: &[u32], order: &mut Vec<u32>) {
         self.counts.iter_mut().for_each(|c| *c = 0);
         let mut kept = 0usize;
         for &c in cells {
@@ -201,6 +253,60 @@ impl CellList {
                 *slot += 1;
             }
         }
+    }
+
+    fn sort_chunked(&mut self, cells: &[u32], order: &mut Vec<u32>, chunks: usize) {
+        use rayon::prelude::*;
+        let n_cells = self.counts.len();
+        let chunk_len = cells.len().div_ceil(chunks);
+        let chunks = cells.len().div_ceil(chunk_len);
+        self.chunk_counts.resize(chunks * n_cells, 0);
+        // 1. one histogram per chunk
+        self.chunk_counts
+            .par_chunks_mut(n_cells)
+            .zip(cells.par_chunks(chunk_len))
+            .for_each(|(hist, part)| {
+                hist.fill(0);
+                for &c in part {
+                    if c != DROP {
+                        hist[c as usize] += 1;
+                    }
+                }
+            });
+        // 2. cursor[k][c] = Σ_{c' < c} Σ_k' count[k'][c'] + Σ_{k' < k} count[k'][c]
+        let mut acc = 0u32;
+        for c in 0..n_cells {
+            self.cell_start[c] = acc;
+            for k in 0..chunks {
+                let slot = &mut self.chunk_counts[k * n_cells + c];
+                let n = *slot;
+                *slot = acc;
+                acc += n;
+            }
+        }
+        self.cell_start[n_cells] = acc;
+        order.clear();
+        order.resize(acc as usize, 0);
+        // 3. scatter: the cursors of chunk k in cell c run over
+        //    cursor[k][c] .. cursor[k][c] + count[k][c], disjoint for distinct (k, c) and
+        //    together exactly 0..acc, so every slot of `order` is written once, by one chunk.
+        let target = ScatterTarget(order.as_mut_ptr());
+        self.chunk_counts
+            .par_chunks_mut(n_cells)
+            .zip(cells.par_chunks(chunk_len))
+            .enumerate()
+            .for_each(|(k, (cursor, part))| {
+                let base = k * chunk_len;
+                for (j, &c) in part.iter().enumerate() {
+                    if c != DROP {
+                        let slot = &mut cursor[c as usize];
+                        // SAFETY: `*slot < acc = order.len()` and no other chunk writes this
+                        // slot (see 3. above).
+                        unsafe { *target.ptr().add(*slot as usize) = (base + j) as u32 };
+                        *slot += 1;
+                    }
+                }
+            });
     }
 
     /// The ranges of the 3 × 3 neighbourhood of cell (ix, iy).
@@ -268,7 +374,7 @@ pub fn permute<T: Copy + Send + Sync>(src: &[T], order: &[u32], out: &mut Vec<T>
     out.par_extend(
         order
             .par_iter()
-            .with_min_len(4096)
+            .with_min_len(1024)
             .map(|&o| src[o as usize]),
     );
 }
@@ -368,5 +474,59 @@ mod tests {
         cl.sort(&[3, DROP, 0, 3, 1], &mut order);
         assert_eq!(order, vec![2, 4, 0, 3]);
         assert_eq!(cl.cell_start[4], 4);
+    }
+
+    #[test]
+    fn floor_i64_is_floor() {
+        for x in [
+            -3.0, -2.5, -1.0, -0.999, -1e-300, -0.0, 0.0, 1e-300, 0.5, 0.999, 1.0, 2.5, 1e6, 7e15,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+        assert_eq!(floor_i64(f64::NAN), 0);
+        assert_eq!(floor_i64(1e300), i64::MAX);
+        assert_eq!(floor_i64(-1e300), i64::MIN);
+    }
+
+    /// The chunked (parallel) counting sort gives the serial sort's order and cell starts for
+    /// any chunk count, with drops, empty cells and chunks that do not divide the count.
+    #[test]
+    fn chunked_sort_equals_serial_sort() {
+        let grid = Grid::new([0.0, 0.0], [1.0, 0.5], 0.05, false).unwrap();
+        let n_cells = grid.cells() as u64;
+        let mut seed = 11u64;
+        // nearly sorted (as after one step), with a tail of random cells and 3 % drops
+        let mut cells: Vec<u32> = (0..40_011u64)
+            .map(|i| {
+                let r = rng(&mut seed);
+                if r < 0.03 {
+                    DROP
+                } else if r < 0.2 {
+                    (rng(&mut seed) * n_cells as f64) as u32
+                } else {
+                    (i * n_cells / 40_011) as u32
+                }
+            })
+            .collect();
+        cells[0] = DROP;
+        let mut serial = CellList::new(grid.clone());
+        let mut expected = Vec::new();
+        serial.sort_serial(&cells, &mut expected);
+        for chunks in [2, 3, 5, 8] {
+            let mut cl = CellList::new(grid.clone());
+            let mut order = vec![7; 3];
+            cl.sort_chunked(&cells, &mut order, chunks);
+            assert_eq!(order, expected, "{chunks} chunks");
+            assert_eq!(cl.cell_start, serial.cell_start, "{chunks} chunks");
+        }
+        // through the public entry point on a 2-thread pool (≥ 32 768 particles: chunked)
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let mut cl = CellList::new(grid);
+        let mut order = Vec::new();
+        pool.install(|| cl.sort(&cells, &mut order));
+        assert_eq!(order, expected);
     }
 }

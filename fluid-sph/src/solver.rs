@@ -98,6 +98,9 @@ struct Scratch {
     order: Vec<u32>,
     tmp2: Vec<[f64; 2]>,
     wall_normal: Vec<[f64; 2]>,
+    /// Indices of the particles in the cell columns of the two buffers (the buffer particles
+    /// and the fluid beside the interfaces).
+    buffer_candidates: Vec<u32>,
     /// Second buffers of the moving particles' arrays, filled by the sort's permutation.
     reordered: Reordered,
 }
@@ -118,12 +121,14 @@ struct Reordered {
     cell_of: Vec<u32>,
 }
 
-/// CPU time of the calling worker thread spent in each part of the step since the timing
-/// was switched on ([`FluidSolver::set_pass_timing`]) [s]. With one worker thread this is the
-/// whole cost; with more it is the share of the thread that drives the step.
+/// Time spent in each part of the step since the timing was switched on
+/// ([`FluidSolver::set_pass_timing`]) [s], on the chosen [`PassClock`]. On the thread CPU clock
+/// with one worker thread this is the whole cost; with more it is the share of the thread that
+/// drives the step. On the wall clock it is the elapsed time of each pass at any thread count,
+/// so that the per-pass speed-up from 1 to 2 threads can be read off.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct PassTimes {
-    /// Half density step and half drift (both halves), driven-body updates.
+    /// First half density step and half drift, driven-body updates.
     pub drift: f64,
     /// Buffer transitions, spawning, deletion and the counting sort with the permutation.
     pub sort: f64,
@@ -135,48 +140,88 @@ pub struct PassTimes {
     pub momentum: f64,
     /// Body forces (wall-centric pass) and their sums.
     pub body_forces: f64,
-    /// Kick and the acceleration maximum.
+    /// Kick, the acceleration maximum and the second half drift.
     pub kick: f64,
     /// Continuity pass (pass B) with the shifting sums and the normalisation, Antuono gradients.
     pub continuity: f64,
-    /// Density update, shifting and the speed maximum.
+    /// Density update, shifting, the speed maximum and the blow-up checks.
     pub shift: f64,
-    /// Blow-up checks.
-    pub check: f64,
     /// Steps timed.
     pub steps: u64,
 }
 
-/// A lap timer on the thread CPU clock (Linux `/proc/thread-self/schedstat`, wall clock
-/// elsewhere); off unless enabled.
+/// Least particles per rayon task in the per-particle passes: small enough that a worker woken
+/// late still finds work to take (waking a sleeping worker costs tens of µs on a VM), large
+/// enough that splitting costs nothing measurable.
+const PARTICLE_MIN_LEN: usize = 1024;
+
+/// A change of particle kind at a buffer interface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum BufferTransition {
+    /// Crossed the inlet interface: becomes fluid, and a new inflow particle is spawned one
+    /// buffer length upstream.
+    InflowToFluid,
+    /// Crossed the outlet interface downstream.
+    FluidToOutflow,
+    /// Came back upstream across the outlet interface.
+    OutflowToFluid,
+}
+
+/// What one chunk of the sort's first pass found.
+struct SortPiece {
+    /// Buffer transitions, in index order.
+    transitions: Vec<(usize, BufferTransition)>,
+    /// Outflow particles past the end of the outlet buffer (dropped).
+    n_out: u32,
+    /// Fluid particles upstream of the inlet interface (dropped as backflow).
+    n_backflow: u32,
+}
+
+/// Which clock the per-pass timing reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PassClock {
+    /// CPU time of the thread that drives the step (Linux `/proc/thread-self/schedstat`, wall
+    /// clock elsewhere): insensitive to other load on the machine, but blind to the other
+    /// workers.
+    ThreadCpu,
+    /// Elapsed wall time of each pass, all workers included.
+    Wall,
+}
+
+/// A lap timer on a [`PassClock`]; off when `clock` is `None`.
 struct Lap {
-    on: bool,
+    clock: Option<PassClock>,
     last: f64,
     wall: std::time::Instant,
 }
 
 impl Lap {
-    fn new(on: bool) -> Self {
+    fn new(clock: Option<PassClock>) -> Self {
         let mut l = Self {
-            on,
+            clock,
             last: 0.0,
             wall: std::time::Instant::now(),
         };
-        if on {
+        if clock.is_some() {
             l.last = l.now();
         }
         l
     }
     fn now(&self) -> f64 {
-        std::fs::read_to_string("/proc/thread-self/schedstat")
-            .ok()
-            .and_then(|t| t.split_whitespace().next()?.parse::<f64>().ok())
-            .map(|ns| ns * 1e-9)
-            .unwrap_or_else(|| self.wall.elapsed().as_secs_f64())
+        let wall = || self.wall.elapsed().as_secs_f64();
+        match self.clock {
+            Some(PassClock::ThreadCpu) => std::fs::read_to_string("/proc/thread-self/schedstat")
+                .ok()
+                .and_then(|t| t.split_whitespace().next()?.parse::<f64>().ok())
+                .map(|ns| ns * 1e-9)
+                .unwrap_or_else(wall),
+            _ => wall(),
+        }
     }
     /// Add the time since the last lap to `slot`.
     fn lap(&mut self, slot: &mut f64) {
-        if self.on {
+        if self.clock.is_some() {
             let t = self.now();
             *slot += t - self.last;
             self.last = t;
@@ -222,7 +267,7 @@ pub struct FluidSolver<K: Kernel = WendlandC2> {
     /// Boundary positions at construction, original order (material coordinates).
     pub(crate) wall_reference: Vec<[f64; 2]>,
     pub(crate) accumulator: Option<Accumulator>,
-    timing: bool,
+    timing: Option<PassClock>,
     times: PassTimes,
 }
 
@@ -347,7 +392,7 @@ impl<K: Kernel> FluidSolver<K> {
             driven: crate::coupling::DrivenBodies::new(n_bodies),
             wall_reference,
             accumulator: None,
-            timing: false,
+            timing: None,
             times: PassTimes::default(),
         };
         solver.state.max_speed = solver
@@ -433,9 +478,10 @@ impl<K: Kernel> FluidSolver<K> {
         self.pool.install(f)
     }
 
-    /// Switch the per-pass timing on or off (off by default; the times restart from zero).
-    pub fn set_pass_timing(&mut self, on: bool) {
-        self.timing = on;
+    /// Switch the per-pass timing on (with the clock to read) or off with `None` (off by
+    /// default; the times restart from zero).
+    pub fn set_pass_timing(&mut self, clock: Option<PassClock>) {
+        self.timing = clock;
         self.times = PassTimes::default();
     }
 
@@ -500,66 +546,100 @@ impl<K: Kernel> FluidSolver<K> {
         let st = &mut self.state;
         let sc = &mut self.scratch;
         let grid = st.cells.grid.clone();
-        if let Some(ob) = self.open {
-            let n = st.pos.len();
-            let mut spawn: Vec<usize> = Vec::new();
-            for i in 0..n {
-                let x = st.pos[i][0];
-                match st.kind[i] {
-                    ParticleKind::Inflow => {
-                        if x >= ob.inlet_x {
-                            st.kind[i] = ParticleKind::Fluid;
-                            st.mass_through_inlet += self.mass;
-                            spawn.push(i);
+        // One parallel pass: buffer transitions (the kind a particle has after crossing an
+        // interface) and the cell of every particle, DROP for those leaving the domain. The few
+        // transitions come back in index order and are replayed serially, so the mass sums and
+        // the spawned particles do not depend on the thread count; every drop adds the same
+        // mass, so the drop counts suffice.
+        let open = self.open;
+        sc.cells.resize(st.pos.len(), 0);
+        // a few chunks per thread (balanced), none below 1 024 particles
+        let chunk = st
+            .pos
+            .len()
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(1024);
+        let pieces: Vec<SortPiece> = st
+            .kind
+            .par_chunks_mut(chunk)
+            .zip(st.pos.par_chunks(chunk))
+            .zip(sc.cells.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, ((kinds, xs), cells))| {
+                let (mut transitions, mut n_out, mut n_backflow) = (Vec::new(), 0u32, 0u32);
+                for (j, ((kind, x), cell)) in kinds.iter_mut().zip(xs).zip(cells).enumerate() {
+                    let mut drop = false;
+                    if let Some(ob) = open {
+                        let changed = match *kind {
+                            ParticleKind::Inflow if x[0] >= ob.inlet_x => {
+                                Some((ParticleKind::Fluid, BufferTransition::InflowToFluid))
+                            }
+                            ParticleKind::Fluid if x[0] >= ob.outlet_x => {
+                                Some((ParticleKind::Outflow, BufferTransition::FluidToOutflow))
+                            }
+                            ParticleKind::Outflow if x[0] < ob.outlet_x => {
+                                Some((ParticleKind::Fluid, BufferTransition::OutflowToFluid))
+                            }
+                            _ => None,
+                        };
+                        if let Some((to, what)) = changed {
+                            *kind = to;
+                            transitions.push((c * chunk + j, what));
+                        }
+                        match *kind {
+                            ParticleKind::Outflow if x[0] >= ob.outlet_x + ob.buffer_length => {
+                                n_out += 1;
+                                drop = true;
+                            }
+                            ParticleKind::Fluid if x[0] < ob.inlet_x => {
+                                n_backflow += 1;
+                                drop = true;
+                            }
+                            _ => {}
                         }
                     }
-                    ParticleKind::Fluid => {
-                        if x >= ob.outlet_x {
-                            st.kind[i] = ParticleKind::Outflow;
-                            st.mass_through_outlet += self.mass;
-                        }
-                    }
-                    ParticleKind::Outflow => {
-                        if x < ob.outlet_x {
-                            st.kind[i] = ParticleKind::Fluid;
-                            st.mass_through_outlet -= self.mass;
-                        }
-                    }
+                    *cell = if drop { DROP } else { grid.cell_index(*x) };
                 }
-            }
-            for &i in &spawn {
-                let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
-                st.pos.push(p);
-                st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
-                st.rho.push(st.rho[i]);
-                st.drho.push(0.0);
-                st.visc_norm.push(1.0);
-                st.grad_norm.push(1.0);
-                st.shift_vel.push([0.0; 2]);
-                st.kind.push(ParticleKind::Inflow);
-                st.mass_in += self.mass;
-            }
+                SortPiece {
+                    transitions,
+                    n_out,
+                    n_backflow,
+                }
+            })
+            .collect();
+        let (n_out, n_backflow) = pieces
+            .iter()
+            .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
+        // the pieces are in index order, and so are the transitions within each
+        let transitions = pieces.into_iter().flat_map(|p| p.transitions);
+        for _ in 0..n_out {
+            st.mass_out += self.mass;
         }
-        sc.cells.clear();
-        sc.cells.reserve(st.pos.len());
-        for i in 0..st.pos.len() {
-            let x = st.pos[i][0];
-            let drop = match (self.open, st.kind[i]) {
-                (Some(ob), ParticleKind::Outflow) if x >= ob.outlet_x + ob.buffer_length => {
-                    st.mass_out += self.mass;
-                    true
+        for _ in 0..n_backflow {
+            st.mass_backflow += self.mass;
+        }
+        if let Some(ob) = open {
+            for (i, what) in transitions {
+                match what {
+                    BufferTransition::InflowToFluid => {
+                        st.mass_through_inlet += self.mass;
+                        let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
+                        st.pos.push(p);
+                        st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
+                        st.rho.push(st.rho[i]);
+                        st.drho.push(0.0);
+                        st.visc_norm.push(1.0);
+                        st.grad_norm.push(1.0);
+                        st.shift_vel.push([0.0; 2]);
+                        st.kind.push(ParticleKind::Inflow);
+                        st.mass_in += self.mass;
+                        // a new inflow particle lies inside the inlet buffer: never dropped
+                        sc.cells.push(grid.cell_index(p));
+                    }
+                    BufferTransition::FluidToOutflow => st.mass_through_outlet += self.mass,
+                    BufferTransition::OutflowToFluid => st.mass_through_outlet -= self.mass,
                 }
-                (Some(ob), ParticleKind::Fluid) if x < ob.inlet_x => {
-                    st.mass_backflow += self.mass;
-                    true
-                }
-                _ => false,
-            };
-            sc.cells.push(if drop {
-                DROP
-            } else {
-                grid.cell_index(st.pos[i])
-            });
+            }
         }
         st.cells.sort(&sc.cells, &mut sc.order);
         // all arrays in one parallel pass: out[new] = src[order[new]]
@@ -590,7 +670,7 @@ impl<K: Kernel> FluidSolver<K> {
             order.par_iter(),
         )
             .into_par_iter()
-            .with_min_len(4096)
+            .with_min_len(PARTICLE_MIN_LEN)
             .for_each(|(x, v, sv, r, dr, vn, gn, k, co, &o)| {
                 let o = o as usize;
                 *x = st.pos[o];
@@ -634,10 +714,36 @@ impl<K: Kernel> FluidSolver<K> {
         let (wall_cells, wall_pos, wall_vol, wall_vel) =
             (&st.wall_cells, &st.wall_pos, &st.wall_vol, &st.wall_vel);
         let inv_mass = 1.0 / self.mass;
-        let updates: Vec<(usize, f64, [f64; 2])> = (0..pos.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .filter_map(|i| {
+        // The sort has just made every particle left of the inlet interface an inflow particle
+        // and every one right of the outlet interface an outflow particle, so all buffer
+        // particles lie in the cell columns up to the inlet's and from the outlet's: one index
+        // range per row and buffer, without a scan of all particles.
+        let mut candidates = std::mem::take(&mut self.scratch.buffer_candidates);
+        candidates.clear();
+        {
+            let g = &cells.grid;
+            let (ix_in, _) = g.cell_coords([ob.inlet_x, g.origin[1]]);
+            let (ix_out, _) = g.cell_coords([ob.outlet_x, g.origin[1]]);
+            let start = &cells.cell_start;
+            for row in 0..g.ny {
+                let base = row * g.nx;
+                candidates.extend(start[base]..start[base + ix_in + 1]);
+                candidates.extend(start[base + ix_out.max(ix_in + 1)]..start[base + g.nx]);
+            }
+        }
+        debug_assert_eq!(
+            candidates
+                .iter()
+                .filter(|&&i| kind[i as usize] != ParticleKind::Fluid)
+                .count(),
+            kind.iter().filter(|&&k| k != ParticleKind::Fluid).count(),
+            "a buffer particle outside the buffer columns"
+        );
+        let updates: Vec<(usize, f64, [f64; 2])> = candidates
+            .par_iter()
+            .with_min_len(32)
+            .filter_map(|&i| {
+                let i = i as usize;
                 let (ghost, inflow) = match kind[i] {
                     ParticleKind::Fluid => return None,
                     ParticleKind::Inflow => ([2.0 * ob.inlet_x - pos[i][0], pos[i][1]], true),
@@ -729,6 +835,7 @@ impl<K: Kernel> FluidSolver<K> {
             };
             st.vel[i] = v;
         }
+        self.scratch.buffer_candidates = candidates;
     }
 
     fn view(&self) -> View<'_, K> {
@@ -766,22 +873,10 @@ impl<K: Kernel> FluidSolver<K> {
         sc.p.par_iter_mut()
             .zip(sc.vol.par_iter_mut())
             .zip(rho.par_iter())
-            .with_min_len(4096)
+            .with_min_len(PARTICLE_MIN_LEN)
             .for_each(|((p, v), &r)| {
                 *p = c0sq * (r - rho0);
                 *v = m / r;
-            });
-    }
-
-    fn drift(&mut self, half_dt: f64) {
-        let grid = self.state.cells.grid.clone();
-        let st = &mut self.state;
-        st.pos
-            .par_iter_mut()
-            .zip(st.vel.par_iter())
-            .with_min_len(4096)
-            .for_each(|(x, v)| {
-                *x = grid.wrap([x[0] + half_dt * v[0], x[1] + half_dt * v[1]]);
             });
     }
 
@@ -815,7 +910,7 @@ impl<K: Kernel> FluidSolver<K> {
                 .zip(st.drho.par_iter())
                 .zip(st.pos.par_iter_mut())
                 .zip(st.vel.par_iter())
-                .with_min_len(4096)
+                .with_min_len(PARTICLE_MIN_LEN)
                 .for_each(|(((r, d), x), v)| {
                     *r += half * d;
                     *x = grid.wrap([x[0] + half * v[0], x[1] + half * v[1]]);
@@ -874,29 +969,34 @@ impl<K: Kernel> FluidSolver<K> {
         let t1 = t0 + dt;
         {
             let inflow = self.open.map(|o| o.inflow);
+            let grid = self.state.cells.grid.clone();
             let st = &mut self.state;
             let kind = &st.kind;
-            let pos = &st.pos;
-            // kick and the largest fluid acceleration in one pass
+            // kick, the largest fluid acceleration and the second half drift in one pass
             st.max_acc = st
                 .vel
                 .par_iter_mut()
+                .zip(st.pos.par_iter_mut())
                 .zip(acc.par_iter())
                 .enumerate()
-                .with_min_len(4096)
-                .map(|(i, (v, a))| match kind[i] {
-                    ParticleKind::Fluid => {
-                        v[0] += dt * a[0];
-                        v[1] += dt * a[1];
-                        a[0] * a[0] + a[1] * a[1]
-                    }
-                    ParticleKind::Inflow => {
-                        if let Some(inf) = inflow {
-                            *v = [inf.velocity(pos[i][1], t1), 0.0];
+                .with_min_len(PARTICLE_MIN_LEN)
+                .map(|(i, ((v, x), a))| {
+                    let a2 = match kind[i] {
+                        ParticleKind::Fluid => {
+                            v[0] += dt * a[0];
+                            v[1] += dt * a[1];
+                            a[0] * a[0] + a[1] * a[1]
                         }
-                        0.0
-                    }
-                    ParticleKind::Outflow => 0.0,
+                        ParticleKind::Inflow => {
+                            if let Some(inf) = inflow {
+                                *v = [inf.velocity(x[1], t1), 0.0];
+                            }
+                            0.0
+                        }
+                        ParticleKind::Outflow => 0.0,
+                    };
+                    *x = grid.wrap([x[0] + half * v[0], x[1] + half * v[1]]);
+                    a2
                 })
                 .reduce(|| 0.0, f64::max)
                 .sqrt();
@@ -904,8 +1004,7 @@ impl<K: Kernel> FluidSolver<K> {
         self.scratch.acc = acc;
         lap.lap(&mut tm.kick);
 
-        // 3. second half drift, continuity, shifting
-        self.drift(half);
+        // 3. continuity, shifting (the second half drift is in the kick's pass)
         // driven bodies move by much less than a cell per half step: update in place
         self.driven.apply(&mut self.state, &self.body_ranges, t1);
         lap.lap(&mut tm.drift);
@@ -938,8 +1037,9 @@ impl<K: Kernel> FluidSolver<K> {
         }
         self.state.drho = drho;
         lap.lap(&mut tm.continuity);
-        // density update, normalisation factors, shift and the speed maximum in one pass
-        {
+        // density update, normalisation factors, shift, the speed maximum and the blow-up
+        // checks of every particle in one pass
+        let first_fault = {
             let h = self.kernel.smoothing_length();
             let dxp = self.params.dx;
             let u_ref = self.params.u_ref;
@@ -958,7 +1058,9 @@ impl<K: Kernel> FluidSolver<K> {
             let st = &mut self.state;
             st.grad_norm.resize(n, 1.0);
             st.visc_norm.resize(n, 1.0);
-            st.max_speed = (
+            let params = &self.params;
+            let conf = &self.confinement;
+            let (max_speed2, first_fault) = (
                 st.rho.par_iter_mut(),
                 st.pos.par_iter_mut(),
                 st.shift_vel.par_iter_mut(),
@@ -972,8 +1074,9 @@ impl<K: Kernel> FluidSolver<K> {
                 wall_normal.par_iter(),
             )
                 .into_par_iter()
-                .with_min_len(4096)
-                .map(|(r, x, du, gn, vn, d, sum, nm, v, kind, wn)| {
+                .enumerate()
+                .with_min_len(PARTICLE_MIN_LEN)
+                .map(|(i, (r, x, du, gn, vn, d, sum, nm, v, kind, wn))| {
                     *r += half * d;
                     *gn = nm[0];
                     *vn = nm[1];
@@ -995,20 +1098,27 @@ impl<K: Kernel> FluidSolver<K> {
                             *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
                         }
                     }
-                    v[0] * v[0] + v[1] * v[1]
+                    let faulty = particle_fault(params, conf, h, dt, *x, *v, *r, *kind).is_some();
+                    (
+                        v[0] * v[0] + v[1] * v[1],
+                        if faulty { i } else { usize::MAX },
+                    )
                 })
-                .reduce(|| 0.0, f64::max)
-                .sqrt();
-        }
+                .reduce(|| (0.0, usize::MAX), |a, b| (a.0.max(b.0), a.1.min(b.1)));
+            st.max_speed = max_speed2.sqrt();
+            first_fault
+        };
         self.scratch.tmp2 = norm;
         self.scratch.shift = shift;
         lap.lap(&mut tm.shift);
         self.state.t = t1;
         self.state.step += 1;
         self.state.last_dt = dt;
-        let checked = self.check(dt);
-        lap.lap(&mut tm.check);
-        if self.timing {
+        let checked = match first_fault {
+            usize::MAX => Ok(()),
+            i => self.blow_up(i, dt),
+        };
+        if self.timing.is_some() {
             self.times = tm;
         }
         checked.map(|_| StepInfo { dt, t: t1 })
@@ -1031,75 +1141,24 @@ impl<K: Kernel> FluidSolver<K> {
         self.state.visc_norm = c.iter().map(|x| x[1]).collect();
     }
 
-    /// Blow-up checks on the state after a step.
-    fn check(&self, dt: f64) -> Result<(), SphError> {
+    /// The blow-up error of particle `i`, the first (lowest index) that failed the checks of
+    /// [`particle_fault`], which the density update and shift pass applies to every particle
+    /// after the step.
+    fn blow_up(&self, i: usize, dt: f64) -> Result<(), SphError> {
         let st = &self.state;
-        let p = &self.params;
         let h = self.kernel.smoothing_length();
-        let conf = &self.confinement;
-        let c0 = p.sound_speed;
-        let bad = (0..st.pos.len())
-            .into_par_iter()
-            .with_min_len(4096)
-            .find_map_first(|i| {
-                let x = st.pos[i];
-                let v = st.vel[i];
-                let rho = st.rho[i];
-                if !(x[0].is_finite() && x[1].is_finite() && v[0].is_finite() && v[1].is_finite() && rho.is_finite()) {
-                    return Some((i, "non-finite position, velocity or density".to_string()));
-                }
-                let fluid = st.kind[i] == ParticleKind::Fluid;
-                if fluid {
-                    // a particle has left through a wall when it is past the first dummy layer
-                    // (Δx/2 behind the surface): closer to the surface it is still held by the
-                    // wall's pressure, and the surface is defined only to within Δx there
-                    let tol = 0.5 * p.dx;
-                    if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
-                        return Some((i, format!("fluid particle left the channel through a wall (y = {:.5} m outside [{:.5}, {:.5}])", x[1], conf.y.0, conf.y.1)));
-                    }
-                    if let Some((a, b)) = conf.x
-                        && (x[0] < a - tol || x[0] > b + tol)
-                    {
-                        return Some((i, format!("fluid particle left the box through a wall (x = {:.5} m outside [{a:.5}, {b:.5}])", x[0])));
-                    }
-                    for o in &conf.obstacles {
-                        let d = o.signed_distance(x);
-                        if d < -tol {
-                            return Some((i, format!("fluid particle entered a solid body (signed distance {d:.3e} m, beyond the first dummy layer)")));
-                        }
-                    }
-                }
-                let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
-                let courant = (c0 + speed) * dt / h;
-                if courant > p.max_courant {
-                    return Some((
-                        i,
-                        format!(
-                            "acoustic CFL violated: (c0 + |v|) Δt/h = {courant:.3} > {} (|v| = {speed:.4} m/s, Δt = {dt:.3e} s)",
-                            p.max_courant
-                        ),
-                    ));
-                }
-                if !fluid {
-                    return None;
-                }
-                let dev = rho / p.rho0 - 1.0;
-                if dev.abs() > p.max_density_deviation {
-                    return Some((
-                        i,
-                        format!(
-                            "density ρ = {rho:.3} kg/m³ (p = {:.1} Pa), |ρ/ρ0 − 1| = {:.3} > {}",
-                            c0 * c0 * (rho - p.rho0),
-                            dev.abs(),
-                            p.max_density_deviation
-                        ),
-                    ));
-                }
-                None
-            });
-        match bad {
+        match particle_fault(
+            &self.params,
+            &self.confinement,
+            h,
+            dt,
+            st.pos[i],
+            st.vel[i],
+            st.rho[i],
+            st.kind[i],
+        ) {
             None => Ok(()),
-            Some((i, quantity)) => Err(SphError::BlowUp {
+            Some(quantity) => Err(SphError::BlowUp {
                 time: st.t,
                 step: st.step,
                 x: st.pos[i][0],
@@ -1284,4 +1343,78 @@ impl<K: Kernel> FluidSolver<K> {
             + b(&sc.reordered.cell_of, sc.reordered.cell_of.capacity())
             + b(&sc.wall_normal, sc.wall_normal.capacity())
     }
+}
+
+/// Blow-up checks of one particle after a step: what is out of bounds, if anything.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn particle_fault(
+    p: &FluidParams,
+    conf: &Confinement,
+    h: f64,
+    dt: f64,
+    x: [f64; 2],
+    v: [f64; 2],
+    rho: f64,
+    kind: ParticleKind,
+) -> Option<String> {
+    let c0 = p.sound_speed;
+    if !(x[0].is_finite()
+        && x[1].is_finite()
+        && v[0].is_finite()
+        && v[1].is_finite()
+        && rho.is_finite())
+    {
+        return Some("non-finite position, velocity or density".to_string());
+    }
+    let fluid = kind == ParticleKind::Fluid;
+    if fluid {
+        // a particle has left through a wall when it is past the first dummy layer (Δx/2
+        // behind the surface): closer to the surface it is still held by the wall's pressure,
+        // and the surface is defined only to within Δx there
+        let tol = 0.5 * p.dx;
+        if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
+            return Some(format!(
+                "fluid particle left the channel through a wall (y = {:.5} m outside [{:.5}, {:.5}])",
+                x[1], conf.y.0, conf.y.1
+            ));
+        }
+        if let Some((a, b)) = conf.x
+            && (x[0] < a - tol || x[0] > b + tol)
+        {
+            return Some(format!(
+                "fluid particle left the box through a wall (x = {:.5} m outside [{a:.5}, {b:.5}])",
+                x[0]
+            ));
+        }
+        for o in &conf.obstacles {
+            let d = o.signed_distance(x);
+            if d < -tol {
+                return Some(format!(
+                    "fluid particle entered a solid body (signed distance {d:.3e} m, beyond the first dummy layer)"
+                ));
+            }
+        }
+    }
+    let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let courant = (c0 + speed) * dt / h;
+    if courant > p.max_courant {
+        return Some(format!(
+            "acoustic CFL violated: (c0 + |v|) Δt/h = {courant:.3} > {} (|v| = {speed:.4} m/s, Δt = {dt:.3e} s)",
+            p.max_courant
+        ));
+    }
+    if !fluid {
+        return None;
+    }
+    let dev = rho / p.rho0 - 1.0;
+    if dev.abs() > p.max_density_deviation {
+        return Some(format!(
+            "density ρ = {rho:.3} kg/m³ (p = {:.1} Pa), |ρ/ρ0 − 1| = {:.3} > {}",
+            c0 * c0 * (rho - p.rho0),
+            dev.abs(),
+            p.max_density_deviation
+        ));
+    }
+    None
 }
