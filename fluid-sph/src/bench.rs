@@ -106,19 +106,26 @@ pub fn bench(
                 *v = [6.0 * mean * s * (1.0 - s), 0.0];
             }
             let mut solver = FluidSolver::new(scene, params.clone())?;
-            for _ in 0..opts.warmup {
-                solver.step()?;
-            }
+            let warmup = opts.warmup;
+            solver.in_pool(|solver| -> Result<(), SphError> {
+                for _ in 0..warmup {
+                    solver.step()?;
+                }
+                Ok(())
+            })?;
             solver.set_pass_timing(opts.pass_timing);
             let cpu0 = process_cpu_seconds();
             let start = Instant::now();
-            let mut steps = 0u64;
-            let mut dt_sum = 0.0;
-            while steps < 5 || start.elapsed().as_secs_f64() < opts.seconds {
-                let info = solver.step()?;
-                dt_sum += info.dt;
-                steps += 1;
-            }
+            let seconds = opts.seconds;
+            // all steps on the pool, as a coupling window runs them (`advance_to`)
+            let (steps, dt_sum) = solver.in_pool(|solver| -> Result<(u64, f64), SphError> {
+                let (mut steps, mut dt_sum) = (0u64, 0.0);
+                while steps < 5 || start.elapsed().as_secs_f64() < seconds {
+                    dt_sum += solver.step()?.dt;
+                    steps += 1;
+                }
+                Ok((steps, dt_sum))
+            })?;
             let wall = start.elapsed().as_secs_f64();
             let cpu = process_cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
             let n = solver

@@ -501,13 +501,24 @@ impl<K: Kernel> FluidSolver<K> {
         self.step_dt(dt)
     }
 
-    /// Advance to `t_end` with stable steps (the last one shortened to land on it).
+    /// Advance to `t_end` with stable steps (the last one shortened to land on it), all on
+    /// this solver's pool (see [`FluidSolver::in_pool`]).
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SphError> {
-        while self.state.t < t_end - 1e-12 * t_end.abs().max(1.0) {
-            let dt = self.time_step_limits().dt().min(t_end - self.state.t);
-            self.step_dt(dt)?;
-        }
-        Ok(())
+        self.in_pool(|solver| {
+            while solver.state.t < t_end - 1e-12 * t_end.abs().max(1.0) {
+                let dt = solver.time_step_limits().dt().min(t_end - solver.state.t);
+                solver.step_dt(dt)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Run `f` on a worker of this solver's thread pool, so that the steps it makes enter the
+    /// pool once rather than once per step: a step called from outside the pool hands its work
+    /// to a (possibly sleeping) worker and waits to be woken, two wake-ups per step.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        let pool = self.pool.clone();
+        pool.install(|| f(self))
     }
 
     /// Re-sort the boundary particles by cell after they moved.
