@@ -231,91 +231,95 @@ fn run_inner(
             s.threads(),
         ))
     };
-    loop {
-        let t = solver.time();
-        // probes (interval means of the forces; the first row at t = 0 holds the initial force)
-        if t >= next_probe - tol {
-            let f = if impulse_t > 0.0 {
-                [impulse[0] / impulse_t, impulse[1] / impulse_t]
-            } else {
-                solver.tracked_force()
-            };
-            let mut extra = Vec::with_capacity(probe_names.len());
-            for p in &case.run.probes {
-                let v = solver.velocity_at(p.at).unwrap_or([0.0; 2]);
-                extra.extend_from_slice(&v);
-            }
-            probes
-                .write(
-                    &ProbeRow {
-                        t,
-                        ux_a: None,
-                        uy_a: None,
-                        drag: has_body.then_some(f[0]),
-                        lift: has_body.then_some(f[1]),
-                    },
-                    &extra,
-                )
-                .map_err(|e| (e.into(), progress_of(&solver)))?;
-            if has_body && t > 0.0 {
-                ts.push(t);
-                drag.push(f[0]);
-                lift.push(f[1]);
-                if let Some(m) = steady.as_mut() {
-                    let values: Vec<f64> = m
-                        .names()
-                        .iter()
-                        .map(|q| match q.as_str() {
-                            "drag" => f[0],
-                            "lift" => f[1],
-                            _ => f64::NAN, // point A: no elastic plate here
-                        })
-                        .collect();
-                    stopped = m.push(t, &values);
+    // all steps on the solver's pool (one entry, not one per step: `FluidSolver::in_pool`)
+    solver.in_pool(|solver| {
+        loop {
+            let t = solver.time();
+            // probes (interval means of the forces; the first row at t = 0 holds the initial force)
+            if t >= next_probe - tol {
+                let f = if impulse_t > 0.0 {
+                    [impulse[0] / impulse_t, impulse[1] / impulse_t]
+                } else {
+                    solver.tracked_force()
+                };
+                let mut extra = Vec::with_capacity(probe_names.len());
+                for p in &case.run.probes {
+                    let v = solver.velocity_at(p.at).unwrap_or([0.0; 2]);
+                    extra.extend_from_slice(&v);
+                }
+                probes
+                    .write(
+                        &ProbeRow {
+                            t,
+                            ux_a: None,
+                            uy_a: None,
+                            drag: has_body.then_some(f[0]),
+                            lift: has_body.then_some(f[1]),
+                        },
+                        &extra,
+                    )
+                    .map_err(|e| (e.into(), progress_of(solver)))?;
+                if has_body && t > 0.0 {
+                    ts.push(t);
+                    drag.push(f[0]);
+                    lift.push(f[1]);
+                    if let Some(m) = steady.as_mut() {
+                        let values: Vec<f64> = m
+                            .names()
+                            .iter()
+                            .map(|q| match q.as_str() {
+                                "drag" => f[0],
+                                "lift" => f[1],
+                                _ => f64::NAN, // point A: no elastic plate here
+                            })
+                            .collect();
+                        stopped = m.push(t, &values);
+                    }
+                }
+                impulse = [0.0; 2];
+                impulse_t = 0.0;
+                while next_probe <= t + tol {
+                    next_probe += probe_interval;
                 }
             }
-            impulse = [0.0; 2];
-            impulse_t = 0.0;
-            while next_probe <= t + tol {
-                next_probe += probe_interval;
+            if opts.vtk && t >= next_output - tol {
+                write_snapshot(solver, &vtk_dir, snapshot, &mut fluid_pvd, &mut walls_pvd)
+                    .map_err(|e| (e.into(), progress_of(solver)))?;
+                snapshot += 1;
+                while next_output <= t + tol {
+                    next_output += output_interval;
+                }
+            }
+            if t >= end_time - tol || stopped.is_some() {
+                break;
+            }
+            // probes are taken at the first step that reaches their time (steps are not shortened
+            // to land on probe times, which would add steps); only the end time is hit exactly
+            let dt = solver.time_step_limits().dt().min(end_time - t);
+            solver
+                .step_dt(dt)
+                .map_err(|e| (e.into(), progress_of(solver)))?;
+            let f = solver.tracked_force();
+            impulse[0] += f[0] * dt;
+            impulse[1] += f[1] * dt;
+            impulse_t += dt;
+            if opts.progress && last_progress.elapsed().as_secs_f64() > 2.0 {
+                last_progress = Instant::now();
+                let wall = start.elapsed().as_secs_f64();
+                let rate = solver.steps() as f64 / wall;
+                let sim_rate = solver.time() / wall;
+                let eta = (end_time - solver.time()) / sim_rate.max(1e-12);
+                eprint!(
+                    "\r{PARTICIPANT}: t = {:.4}/{end_time} s, {} steps, {:.0} steps/s, ETA {:.0} s   ",
+                    solver.time(),
+                    solver.steps(),
+                    rate,
+                    eta
+                );
             }
         }
-        if opts.vtk && t >= next_output - tol {
-            write_snapshot(&solver, &vtk_dir, snapshot, &mut fluid_pvd, &mut walls_pvd)
-                .map_err(|e| (e.into(), progress_of(&solver)))?;
-            snapshot += 1;
-            while next_output <= t + tol {
-                next_output += output_interval;
-            }
-        }
-        if t >= end_time - tol || stopped.is_some() {
-            break;
-        }
-        // probes are taken at the first step that reaches their time (steps are not shortened
-        // to land on probe times, which would add steps); only the end time is hit exactly
-        let dt = solver.time_step_limits().dt().min(end_time - t);
-        solver
-            .step_dt(dt)
-            .map_err(|e| (e.into(), progress_of(&solver)))?;
-        let f = solver.tracked_force();
-        impulse[0] += f[0] * dt;
-        impulse[1] += f[1] * dt;
-        impulse_t += dt;
-        if opts.progress && last_progress.elapsed().as_secs_f64() > 2.0 {
-            last_progress = Instant::now();
-            let wall = start.elapsed().as_secs_f64();
-            let rate = solver.steps() as f64 / wall;
-            let sim_rate = solver.time() / wall;
-            let eta = (end_time - solver.time()) / sim_rate.max(1e-12);
-            eprint!(
-                "\r{PARTICIPANT}: t = {:.4}/{end_time} s, {} steps, {:.0} steps/s, ETA {:.0} s   ",
-                solver.time(),
-                solver.steps(),
-                rate,
-                eta
-            );
-        }
-    }
+        Ok(())
+    })?;
     if opts.progress {
         eprintln!();
     }
