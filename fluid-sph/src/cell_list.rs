@@ -163,11 +163,10 @@ pub struct CellList {
     pub grid: Grid,
     /// `cell_start[c]..cell_start[c + 1]` are the particles of cell c (len = cells + 1).
     pub cell_start: Vec<u32>,
+    /// Scratch of [`CellList::sort`]: per-chunk histograms, then write cursors (chunk-major,
+    /// chunks × cells). Not part of the state, but kept in the serialised form so that restart
+    /// files of earlier versions still load.
     counts: Vec<u32>,
-    /// Per-chunk histograms and write cursors of the parallel sort (chunk-major); scratch, not
-    /// part of the state.
-    #[serde(skip, default)]
-    chunk_counts: Vec<u32>,
 }
 
 /// Below this many particles [`CellList::sort`] runs on one thread.
@@ -200,7 +199,6 @@ impl CellList {
             grid,
             cell_start: vec![0; n + 1],
             counts: vec![0; n],
-            chunk_counts: Vec::new(),
         }
     }
 
@@ -208,61 +206,29 @@ impl CellList {
     /// removes the particle). Fills `order` with `order[new] = old` and updates `cell_start`.
     /// O(N + cells).
     ///
-    /// On more than one rayon thread and at least 32 768 particles the particles are cut into one
-    /// contiguous chunk per thread: each chunk counts its own histogram, an exclusive prefix sum
-    /// over (cell, chunk) in that order gives every chunk its write cursor in every cell, and the
+    /// The particles are cut into contiguous chunks, one per rayon thread from 32 768 particles
+    /// on (one chunk below): each chunk counts its own histogram, an exclusive prefix sum over
+    /// (cell, chunk) in that order gives every chunk its write cursor in every cell, and the
     /// chunks scatter in parallel. A stable sort has one result, so `order` is the same for any
     /// chunk count (deterministic across thread counts).
     pub fn sort(&mut self, cells: &[u32], order: &mut Vec<u32>) {
         let chunks = if cells.len() >= PARALLEL_SORT_MIN {
-            rayon::current_num_threads().max(1)
+            rayon::current_num_threads()
         } else {
             1
         };
-        if chunks == 1 {
-            self.sort_serial(cells, order);
-        } else {
-            self.sort_chunked(cells, order, chunks);
-        }
+        self.sort_in_chunks(cells, order, chunks);
     }
 
-    fn sort_serial(&mut self, cells: &[u32], order: &mut Vec<u32>) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        let mut kept = 0usize;
-        for &c in cells {
-            if c != DROP {
-                self.counts[c as usize] += 1;
-                kept += 1;
-            }
-        }
-        let mut acc = 0u32;
-        for (c, count) in self.counts.iter_mut().enumerate() {
-            self.cell_start[c] = acc;
-            let n = *count;
-            *count = acc; // becomes the write cursor
-            acc += n;
-        }
-        let n_cells = self.counts.len();
-        self.cell_start[n_cells] = acc;
-        order.clear();
-        order.resize(kept, 0);
-        for (old, &c) in cells.iter().enumerate() {
-            if c != DROP {
-                let slot = &mut self.counts[c as usize];
-                order[*slot as usize] = old as u32;
-                *slot += 1;
-            }
-        }
-    }
-
-    fn sort_chunked(&mut self, cells: &[u32], order: &mut Vec<u32>, chunks: usize) {
+    /// [`CellList::sort`] with the particles cut into (at most) `chunks` chunks.
+    fn sort_in_chunks(&mut self, cells: &[u32], order: &mut Vec<u32>, chunks: usize) {
         use rayon::prelude::*;
-        let n_cells = self.counts.len();
-        let chunk_len = cells.len().div_ceil(chunks);
-        let chunks = cells.len().div_ceil(chunk_len);
-        self.chunk_counts.resize(chunks * n_cells, 0);
+        let n_cells = self.grid.cells();
+        let chunk_len = cells.len().div_ceil(chunks.max(1)).max(1);
+        let chunks = cells.len().div_ceil(chunk_len).max(1);
+        self.counts.resize(chunks * n_cells, 0);
         // 1. one histogram per chunk
-        self.chunk_counts
+        self.counts
             .par_chunks_mut(n_cells)
             .zip(cells.par_chunks(chunk_len))
             .for_each(|(hist, part)| {
@@ -273,12 +239,15 @@ impl CellList {
                     }
                 }
             });
+        if cells.is_empty() {
+            self.counts.fill(0); // no chunk above: no histogram was cleared
+        }
         // 2. cursor[k][c] = Σ_{c' < c} Σ_k' count[k'][c'] + Σ_{k' < k} count[k'][c]
         let mut acc = 0u32;
         for c in 0..n_cells {
             self.cell_start[c] = acc;
             for k in 0..chunks {
-                let slot = &mut self.chunk_counts[k * n_cells + c];
+                let slot = &mut self.counts[k * n_cells + c];
                 let n = *slot;
                 *slot = acc;
                 acc += n;
@@ -291,7 +260,7 @@ impl CellList {
         //    cursor[k][c] .. cursor[k][c] + count[k][c], disjoint for distinct (k, c) and
         //    together exactly 0..acc, so every slot of `order` is written once, by one chunk.
         let target = ScatterTarget(order.as_mut_ptr());
-        self.chunk_counts
+        self.counts
             .par_chunks_mut(n_cells)
             .zip(cells.par_chunks(chunk_len))
             .enumerate()
@@ -488,15 +457,17 @@ mod tests {
         assert_eq!(floor_i64(-1e300), i64::MIN);
     }
 
-    /// The chunked (parallel) counting sort gives the serial sort's order and cell starts for
-    /// any chunk count, with drops, empty cells and chunks that do not divide the count.
+    /// The counting sort, in any number of chunks, gives the order of a library stable sort
+    /// by cell (drops removed) and the matching cell starts, with empty cells and chunks that do
+    /// not divide the count; a second sort on the same list (stale cursors from the first)
+    /// gives the same.
     #[test]
-    fn chunked_sort_equals_serial_sort() {
+    fn chunked_sort_equals_a_stable_sort_by_cell() {
         let grid = Grid::new([0.0, 0.0], [1.0, 0.5], 0.05, false).unwrap();
-        let n_cells = grid.cells() as u64;
+        let n_cells = grid.cells();
         let mut seed = 11u64;
         // nearly sorted (as after one step), with a tail of random cells and 3 % drops
-        let mut cells: Vec<u32> = (0..40_011u64)
+        let mut cells: Vec<u32> = (0..40_011usize)
             .map(|i| {
                 let r = rng(&mut seed);
                 if r < 0.03 {
@@ -509,16 +480,30 @@ mod tests {
             })
             .collect();
         cells[0] = DROP;
-        let mut serial = CellList::new(grid.clone());
-        let mut expected = Vec::new();
-        serial.sort_serial(&cells, &mut expected);
-        for chunks in [2, 3, 5, 8] {
+        let mut expected: Vec<u32> = (0..cells.len() as u32)
+            .filter(|&i| cells[i as usize] != DROP)
+            .collect();
+        expected.sort_by_key(|&i| cells[i as usize]); // stable
+        let mut expected_start = vec![0u32; n_cells + 1];
+        for &i in &expected {
+            expected_start[cells[i as usize] as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            expected_start[c + 1] += expected_start[c];
+        }
+        for chunks in [1, 2, 3, 5, 8] {
             let mut cl = CellList::new(grid.clone());
             let mut order = vec![7; 3];
-            cl.sort_chunked(&cells, &mut order, chunks);
-            assert_eq!(order, expected, "{chunks} chunks");
-            assert_eq!(cl.cell_start, serial.cell_start, "{chunks} chunks");
+            for _ in 0..2 {
+                cl.sort_in_chunks(&cells, &mut order, chunks);
+                assert_eq!(order, expected, "{chunks} chunks");
+                assert_eq!(cl.cell_start, expected_start, "{chunks} chunks");
+            }
         }
+        let mut cl = CellList::new(grid.clone());
+        let mut order = vec![7; 3];
+        cl.sort_in_chunks(&[], &mut order, 2);
+        assert!(order.is_empty() && cl.cell_start.iter().all(|&s| s == 0));
         // through the public entry point on a 2-thread pool (≥ 32 768 particles: chunked)
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)

@@ -623,6 +623,7 @@ impl<K: Kernel> FluidSolver<K> {
             .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
         // the pieces are in index order, and so are the transitions within each
         let transitions = pieces.into_iter().flat_map(|p| p.transitions);
+        // one addition per drop, as before the pass was parallel: the same rounding
         for _ in 0..n_out {
             st.mass_out += self.mass;
         }
@@ -1069,8 +1070,12 @@ impl<K: Kernel> FluidSolver<K> {
             let st = &mut self.state;
             st.grad_norm.resize(n, 1.0);
             st.visc_norm.resize(n, 1.0);
-            let params = &self.params;
-            let conf = &self.confinement;
+            let limits = BlowUpLimits {
+                params: &self.params,
+                confinement: &self.confinement,
+                h,
+                dt,
+            };
             let (max_speed2, first_fault) = (
                 st.rho.par_iter_mut(),
                 st.pos.par_iter_mut(),
@@ -1109,7 +1114,7 @@ impl<K: Kernel> FluidSolver<K> {
                             *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
                         }
                     }
-                    let faulty = particle_fault(params, conf, h, dt, *x, *v, *r, *kind).is_some();
+                    let faulty = limits.fault(*x, *v, *r, *kind).is_some();
                     (
                         v[0] * v[0] + v[1] * v[1],
                         if faulty { i } else { usize::MAX },
@@ -1152,22 +1157,18 @@ impl<K: Kernel> FluidSolver<K> {
         self.state.visc_norm = c.iter().map(|x| x[1]).collect();
     }
 
-    /// The blow-up error of particle `i`, the first (lowest index) that failed the checks of
-    /// [`particle_fault`], which the density update and shift pass applies to every particle
-    /// after the step.
+    /// The blow-up error of particle `i`, the first (lowest index) that failed
+    /// [`BlowUpLimits::fault`], which the density update and shift pass applies to every
+    /// particle after the step.
     fn blow_up(&self, i: usize, dt: f64) -> Result<(), SphError> {
         let st = &self.state;
-        let h = self.kernel.smoothing_length();
-        match particle_fault(
-            &self.params,
-            &self.confinement,
-            h,
+        let limits = BlowUpLimits {
+            params: &self.params,
+            confinement: &self.confinement,
+            h: self.kernel.smoothing_length(),
             dt,
-            st.pos[i],
-            st.vel[i],
-            st.rho[i],
-            st.kind[i],
-        ) {
+        };
+        match limits.fault(st.pos[i], st.vel[i], st.rho[i], st.kind[i]) {
             None => Ok(()),
             Some(quantity) => Err(SphError::BlowUp {
                 time: st.t,
@@ -1356,76 +1357,79 @@ impl<K: Kernel> FluidSolver<K> {
     }
 }
 
-/// Blow-up checks of one particle after a step: what is out of bounds, if anything.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn particle_fault(
-    p: &FluidParams,
-    conf: &Confinement,
+/// The bounds of the blow-up checks after a step of size `dt`.
+struct BlowUpLimits<'a> {
+    params: &'a FluidParams,
+    confinement: &'a Confinement,
+    /// Smoothing length [m].
     h: f64,
+    /// The step just made [s].
     dt: f64,
-    x: [f64; 2],
-    v: [f64; 2],
-    rho: f64,
-    kind: ParticleKind,
-) -> Option<String> {
-    let c0 = p.sound_speed;
-    if !(x[0].is_finite()
-        && x[1].is_finite()
-        && v[0].is_finite()
-        && v[1].is_finite()
-        && rho.is_finite())
-    {
-        return Some("non-finite position, velocity or density".to_string());
-    }
-    let fluid = kind == ParticleKind::Fluid;
-    if fluid {
-        // a particle has left through a wall when it is past the first dummy layer (Δx/2
-        // behind the surface): closer to the surface it is still held by the wall's pressure,
-        // and the surface is defined only to within Δx there
-        let tol = 0.5 * p.dx;
-        if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
-            return Some(format!(
-                "fluid particle left the channel through a wall (y = {:.5} m outside [{:.5}, {:.5}])",
-                x[1], conf.y.0, conf.y.1
-            ));
-        }
-        if let Some((a, b)) = conf.x
-            && (x[0] < a - tol || x[0] > b + tol)
+}
+
+impl BlowUpLimits<'_> {
+    /// What is out of bounds for one particle after the step, if anything.
+    #[inline(always)]
+    fn fault(&self, x: [f64; 2], v: [f64; 2], rho: f64, kind: ParticleKind) -> Option<String> {
+        let (p, conf, h, dt) = (self.params, self.confinement, self.h, self.dt);
+        let c0 = p.sound_speed;
+        if !(x[0].is_finite()
+            && x[1].is_finite()
+            && v[0].is_finite()
+            && v[1].is_finite()
+            && rho.is_finite())
         {
-            return Some(format!(
-                "fluid particle left the box through a wall (x = {:.5} m outside [{a:.5}, {b:.5}])",
-                x[0]
-            ));
+            return Some("non-finite position, velocity or density".to_string());
         }
-        for o in &conf.obstacles {
-            let d = o.signed_distance(x);
-            if d < -tol {
+        let fluid = kind == ParticleKind::Fluid;
+        if fluid {
+            // a particle has left through a wall when it is past the first dummy layer (Δx/2
+            // behind the surface): closer to the surface it is still held by the wall's pressure,
+            // and the surface is defined only to within Δx there
+            let tol = 0.5 * p.dx;
+            if x[1] < conf.y.0 - tol || x[1] > conf.y.1 + tol {
                 return Some(format!(
-                    "fluid particle entered a solid body (signed distance {d:.3e} m, beyond the first dummy layer)"
+                    "fluid particle left the channel through a wall (y = {:.5} m outside [{:.5}, {:.5}])",
+                    x[1], conf.y.0, conf.y.1
                 ));
             }
+            if let Some((a, b)) = conf.x
+                && (x[0] < a - tol || x[0] > b + tol)
+            {
+                return Some(format!(
+                    "fluid particle left the box through a wall (x = {:.5} m outside [{a:.5}, {b:.5}])",
+                    x[0]
+                ));
+            }
+            for o in &conf.obstacles {
+                let d = o.signed_distance(x);
+                if d < -tol {
+                    return Some(format!(
+                        "fluid particle entered a solid body (signed distance {d:.3e} m, beyond the first dummy layer)"
+                    ));
+                }
+            }
         }
+        let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
+        let courant = (c0 + speed) * dt / h;
+        if courant > p.max_courant {
+            return Some(format!(
+                "acoustic CFL violated: (c0 + |v|) Δt/h = {courant:.3} > {} (|v| = {speed:.4} m/s, Δt = {dt:.3e} s)",
+                p.max_courant
+            ));
+        }
+        if !fluid {
+            return None;
+        }
+        let dev = rho / p.rho0 - 1.0;
+        if dev.abs() > p.max_density_deviation {
+            return Some(format!(
+                "density ρ = {rho:.3} kg/m³ (p = {:.1} Pa), |ρ/ρ0 − 1| = {:.3} > {}",
+                c0 * c0 * (rho - p.rho0),
+                dev.abs(),
+                p.max_density_deviation
+            ));
+        }
+        None
     }
-    let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
-    let courant = (c0 + speed) * dt / h;
-    if courant > p.max_courant {
-        return Some(format!(
-            "acoustic CFL violated: (c0 + |v|) Δt/h = {courant:.3} > {} (|v| = {speed:.4} m/s, Δt = {dt:.3e} s)",
-            p.max_courant
-        ));
-    }
-    if !fluid {
-        return None;
-    }
-    let dev = rho / p.rho0 - 1.0;
-    if dev.abs() > p.max_density_deviation {
-        return Some(format!(
-            "density ρ = {rho:.3} kg/m³ (p = {:.1} Pa), |ρ/ρ0 − 1| = {:.3} > {}",
-            c0 * c0 * (rho - p.rho0),
-            dev.abs(),
-            p.max_density_deviation
-        ));
-    }
-    None
 }
