@@ -117,6 +117,11 @@ enum BenchCommand {
         /// of the thread that drives the step (robust to other load, whole cost at 1 thread).
         #[arg(long, value_enum)]
         passes: Option<PassClockChoice>,
+        /// Untimed steps before the timed ones (the same number at every size leaves the
+        /// particles equally far from the initial lattice: a step moves them the same
+        /// fraction of Δx at every Δx).
+        #[arg(long, default_value_t = fluid_sph::bench::DEFAULT_WARMUP_STEPS)]
+        warmup: usize,
     },
     /// The machine's own ceiling: a compute-bound, a memory-bound and a fork–join kernel on
     /// 1 and 2 threads, so that the fluid's thread speed-up can be read against what the
@@ -464,9 +469,11 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
             threads,
             seconds,
             passes,
+            warmup,
         } => {
             let mut opts = fluid_sph::bench::BenchOptions {
                 seconds,
+                warmup,
                 pass_timing: passes.map(Into::into),
                 ..Default::default()
             };

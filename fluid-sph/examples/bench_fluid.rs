@@ -1,4 +1,4 @@
-//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S] [--passes | --passes-wall]]`:
+//! `cargo run --release -p fluid-sph --example bench_fluid [-- DX... [--threads T...] [--seconds S] [--warmup STEPS] [--passes | --passes-wall]]`:
 //! one JSON line per size and thread count (see `fluid_sph::bench`).
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -18,6 +18,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--seconds" => {
                 i += 1;
                 opts.seconds = args.get(i).ok_or("--seconds needs a value")?.parse()?;
+            }
+            "--warmup" => {
+                i += 1;
+                opts.warmup = args.get(i).ok_or("--warmup needs a value")?.parse()?;
             }
             a => dx.push(a.parse()?),
         }

@@ -51,6 +51,15 @@ pub struct BenchResult {
     pub pass_us_per_particle_step: Option<crate::solver::PassTimes>,
 }
 
+/// Untimed steps before the timing starts. The scene starts on a square lattice, where the
+/// pair passes' support tests repeat from particle to particle; a step moves the particles by
+/// the same fraction of Δx at every Δx (u Δt/Δx = 0.6 × 1.3 u/(c0 + u)), so the same number of
+/// steps leaves every size equally far from the lattice. Until session 10 the warm-up was 10
+/// steps, and the 160k size was timed over its next ~60 steps, nearly on the lattice, while
+/// 10k was timed over ~1 000 steps: with a branch per support test that made 160k look 15 %
+/// cheaper than it is once the lattice has gone (fluid-sph/docs/benchmark.md, session 10).
+pub const DEFAULT_WARMUP_STEPS: usize = 200;
+
 /// Options of [`bench`].
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
@@ -60,7 +69,7 @@ pub struct BenchOptions {
     pub threads: Vec<usize>,
     /// Wall-time budget per measurement [s] (default 3); at least 5 steps are timed.
     pub seconds: f64,
-    /// Untimed warm-up steps (default 10).
+    /// Untimed warm-up steps (default [`DEFAULT_WARMUP_STEPS`]).
     pub warmup: usize,
     /// Time every pass on this clock (default `None`: off).
     pub pass_timing: Option<crate::solver::PassClock>,
@@ -72,10 +81,37 @@ impl Default for BenchOptions {
             dx: vec![0.01, 0.005, 0.0025],
             threads: vec![1, 2],
             seconds: 3.0,
-            warmup: 10,
+            warmup: DEFAULT_WARMUP_STEPS,
             pass_timing: None,
         }
     }
+}
+
+/// The benchmark's solver at spacing `dx` [m] on `threads` threads: the Turek–Hron CFD2
+/// channel (Ū = 1 m/s, c0 = 15 m/s) with cylinder and rigid plate, open ends without the
+/// ramp, every particle started with the developed parabolic inflow profile.
+pub fn bench_solver(dx: f64, threads: usize) -> Result<(FluidSolver, FluidParams), SphError> {
+    let mean = 1.0;
+    let params = FluidParams {
+        dx,
+        u_ref: 1.5 * mean,
+        sound_speed: 15.0 * mean,
+        threads,
+        ..FluidParams::default()
+    };
+    let mut geom = ChannelGeometry::turek_hron(mean, true);
+    if let crate::ChannelEnds::Open(ref mut inflow) = geom.ends {
+        inflow.ramp_time = 0.0;
+    }
+    let mut scene = Scene::channel(&geom, &params)?;
+    // start from the developed inflow profile so that particles move and buffers work
+    let h = geom.height;
+    for (p, v) in scene.pos.iter().zip(scene.vel.iter_mut()) {
+        let s = p[1] / h;
+        *v = [6.0 * mean * s * (1.0 - s), 0.0];
+    }
+    let solver = FluidSolver::new(scene, params.clone())?;
+    Ok((solver, params))
 }
 
 /// Run the benchmark; `each` is called with every result as soon as it is measured.
@@ -86,26 +122,7 @@ pub fn bench(
     let mut out = Vec::new();
     for &dx in &opts.dx {
         for &threads in &opts.threads {
-            let mean = 1.0;
-            let params = FluidParams {
-                dx,
-                u_ref: 1.5 * mean,
-                sound_speed: 15.0 * mean,
-                threads,
-                ..FluidParams::default()
-            };
-            let mut geom = ChannelGeometry::turek_hron(mean, true);
-            if let crate::ChannelEnds::Open(ref mut inflow) = geom.ends {
-                inflow.ramp_time = 0.0;
-            }
-            let mut scene = Scene::channel(&geom, &params)?;
-            // start from the developed inflow profile so that particles move and buffers work
-            let h = geom.height;
-            for (p, v) in scene.pos.iter().zip(scene.vel.iter_mut()) {
-                let s = p[1] / h;
-                *v = [6.0 * mean * s * (1.0 - s), 0.0];
-            }
-            let mut solver = FluidSolver::new(scene, params.clone())?;
+            let (mut solver, params) = bench_solver(dx, threads)?;
             let warmup = opts.warmup;
             solver.in_pool(|solver| -> Result<(), SphError> {
                 for _ in 0..warmup {

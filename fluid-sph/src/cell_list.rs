@@ -33,6 +33,10 @@ pub struct Range {
     pub shift_x: f64,
 }
 
+/// Candidates per block of [`Ranges::for_each_in_support`] (a cell holds (2h/Δx)² ≈ 6.8
+/// particles at h = 1.3 Δx, a row of three cells about 20).
+pub const SUPPORT_BLOCK: usize = 32;
+
 /// Up to nine ranges covering the 3 × 3 cell neighbourhood.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Ranges {
@@ -46,6 +50,53 @@ impl Ranges {
     pub fn as_slice(&self) -> &[Range] {
         &self.items[..self.len]
     }
+
+    /// Calls `f(j, dx, dy, r²)` for every candidate j of the ranges with 0 < r² < `support2`,
+    /// in index order, where (dx, dy) = x_i − (x_j + shift) and r² = dx² + dy².
+    ///
+    /// The support test is done without a branch per candidate: a block of up to
+    /// [`SUPPORT_BLOCK`] candidates is compacted into a list of those inside (the write cursor
+    /// advances by the test's 0 or 1), then `f` runs over the list. Only about a third of the
+    /// 3 × 3 cells' candidates lie inside the support (π(2h)²/(6h)² = 0.35), and once the
+    /// particles leave the initial lattice the test's outcome is unpredictable: as a branch it
+    /// cost about a quarter of a pair pass in mispredictions (fluid-sph/docs/benchmark.md,
+    /// session 10). The order, and every floating-point operation, is that of the plain loop.
+    #[inline(always)]
+    pub fn for_each_in_support(
+        &self,
+        pos: &[[f64; 2]],
+        xi: [f64; 2],
+        support2: f64,
+        mut f: impl FnMut(usize, f64, f64, f64),
+    ) {
+        let mut j_in = [0u32; SUPPORT_BLOCK];
+        let mut dx_in = [0.0f64; SUPPORT_BLOCK];
+        let mut dy_in = [0.0f64; SUPPORT_BLOCK];
+        let mut r2_in = [0.0f64; SUPPORT_BLOCK];
+        for r in self.as_slice() {
+            let mut start = r.start as usize;
+            let end = r.end as usize;
+            while start < end {
+                let stop = end.min(start + SUPPORT_BLOCK);
+                let mut n = 0;
+                for (j, xj) in (start..stop).zip(&pos[start..stop]) {
+                    let dx = xi[0] - (xj[0] + r.shift_x);
+                    let dy = xi[1] - xj[1];
+                    let r2 = dx * dx + dy * dy;
+                    j_in[n] = j as u32;
+                    dx_in[n] = dx;
+                    dy_in[n] = dy;
+                    r2_in[n] = r2;
+                    n += ((r2 < support2) & (r2 > 0.0)) as usize;
+                }
+                for q in 0..n {
+                    f(j_in[q] as usize, dx_in[q], dy_in[q], r2_in[q]);
+                }
+                start = stop;
+            }
+        }
+    }
+
     #[inline(always)]
     fn push(&mut self, r: Range) {
         if r.end > r.start {
@@ -403,6 +454,7 @@ mod tests {
             let (a, b) = (cells[w[0] as usize], cells[w[1] as usize]);
             assert!(a < b || (a == b && w[0] < w[1]));
         }
+        let mut multi_block = 0;
         for (i, &pi) in sorted.iter().enumerate() {
             let mut found: Vec<usize> = Vec::new();
             for r in cl.ranges_at(pi).as_slice() {
@@ -413,6 +465,29 @@ mod tests {
                     }
                 }
             }
+            // the branch-free filter visits the same pairs, in index order, with the same bits
+            // (rows here hold about 60 candidates: several blocks per range)
+            let mut plain = Vec::new();
+            let ranges = cl.ranges_at(pi);
+            for r in ranges.as_slice() {
+                for j in r.start as usize..r.end as usize {
+                    let (dx, dy) = (pi[0] - (sorted[j][0] + r.shift_x), pi[1] - sorted[j][1]);
+                    let r2 = dx * dx + dy * dy;
+                    if r2 < support * support && r2 > 0.0 {
+                        plain.push((j, dx.to_bits(), dy.to_bits(), r2.to_bits()));
+                    }
+                }
+            }
+            let mut filtered = Vec::new();
+            ranges.for_each_in_support(&sorted, pi, support * support, |j, dx, dy, r2| {
+                filtered.push((j, dx.to_bits(), dy.to_bits(), r2.to_bits()))
+            });
+            assert_eq!(
+                filtered, plain,
+                "particle {i} at {pi:?}, periodic {periodic}"
+            );
+            let longest = ranges.as_slice().iter().map(|r| r.end - r.start).max();
+            multi_block += usize::from(longest > Some(SUPPORT_BLOCK as u32));
             found.sort_unstable();
             let mut brute: Vec<usize> = (0..sorted.len())
                 .filter(|&j| {
@@ -423,6 +498,10 @@ mod tests {
             brute.sort_unstable();
             assert_eq!(found, brute, "particle {i} at {pi:?}, periodic {periodic}");
         }
+        assert!(
+            multi_block > 100,
+            "only {multi_block} particles had a range of several blocks"
+        );
     }
 
     #[test]

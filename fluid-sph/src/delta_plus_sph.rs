@@ -125,48 +125,37 @@ impl<K: Kernel> View<'_, K> {
                 let (ix, iy) = self.cell_xy(i);
                 let mut sx = 0.0;
                 let mut sy = 0.0;
-                for r in self.cells.ranges(ix, iy).as_slice() {
-                    let (s, e) = (r.start as usize, r.end as usize);
-                    let pos = &self.pos[s..e];
-                    let vel = &self.vel[s..e];
-                    let pj = &self.p[s..e];
-                    let vol = &self.vol[s..e];
-                    let cj = &self.visc_norm[s..e];
-                    let bj = &self.grad_norm[s..e];
-                    for k in 0..pos.len() {
-                        let dx = xi[0] - (pos[k][0] + r.shift_x);
-                        let dy = xi[1] - pos[k][1];
-                        let r2 = dx * dx + dy * dy;
-                        if r2 < support2 && r2 > 0.0 {
-                            let g = self.kernel.grad_factor(r2.sqrt());
-                            let f = 0.5 * (bi + bj[k]) * pressure_pair(pi, pj[k], c.tic);
-                            let kappa = 0.5
-                                * (ci + cj[k])
-                                * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
-                            let w = vol[k] * g;
-                            sx += w * (-f * dx + kappa * (vi[0] - vel[k][0]));
-                            sy += w * (-f * dy + kappa * (vi[1] - vel[k][1]));
-                        }
-                    }
-                }
+                let (pos, vel, pj, vol) = (self.pos, self.vel, self.p, self.vol);
+                let (cj, bj) = (self.visc_norm, self.grad_norm);
+                self.cells.ranges(ix, iy).for_each_in_support(
+                    pos,
+                    xi,
+                    support2,
+                    |j, dx, dy, r2| {
+                        let g = self.kernel.grad_factor(r2.sqrt());
+                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], c.tic);
+                        let kappa = 0.5
+                            * (ci + cj[j])
+                            * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
+                        let w = vol[j] * g;
+                        sx += w * (-f * dx + kappa * (vi[0] - vel[j][0]));
+                        sy += w * (-f * dy + kappa * (vi[1] - vel[j][1]));
+                    },
+                );
                 let mut a_i = [sx / rhoi, sy / rhoi];
                 // walls: f_ik / m
                 let v_i = c.mass / rhoi;
                 let inv_m = 1.0 / c.mass;
-                for r in self.wall_cells.ranges(ix, iy).as_slice() {
-                    for k in r.start as usize..r.end as usize {
-                        let rik = [
-                            xi[0] - (self.wall_pos[k][0] + r.shift_x),
-                            xi[1] - self.wall_pos[k][1],
-                        ];
-                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
-                        if r2 < support2 && r2 > 0.0 {
-                            let f = self.wall_pair(i, k, rik, r2, v_i, c.tic);
-                            a_i[0] += f[0] * inv_m;
-                            a_i[1] += f[1] * inv_m;
-                        }
-                    }
-                }
+                self.wall_cells.ranges(ix, iy).for_each_in_support(
+                    self.wall_pos,
+                    xi,
+                    support2,
+                    |k, dx, dy, r2| {
+                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, c.tic);
+                        a_i[0] += f[0] * inv_m;
+                        a_i[1] += f[1] * inv_m;
+                    },
+                );
                 a_i[0] += c.gravity[0];
                 a_i[1] += c.gravity[1];
                 *a = a_i;
@@ -247,52 +236,44 @@ impl<K: Kernel> View<'_, K> {
                 let (ix, iy) = self.cell_xy(i);
                 let mut m = [[0.0; 2]; 2];
                 let mut b = [0.0; 2];
-                for r in self.cells.ranges(ix, iy).as_slice() {
-                    for j in r.start as usize..r.end as usize {
-                        let d = [xi[0] - (self.pos[j][0] + r.shift_x), xi[1] - self.pos[j][1]];
-                        let r2 = d[0] * d[0] + d[1] * d[1];
-                        if r2 < support2 && r2 > 0.0 {
-                            let w = self.vol[j] * self.kernel.grad_factor(r2.sqrt());
-                            // r_ji ⊗ ∇W V = −d ⊗ (g d) V
-                            for p in 0..2 {
-                                for q in 0..2 {
-                                    m[p][q] -= d[p] * d[q] * w;
-                                }
+                self.cells.ranges(ix, iy).for_each_in_support(
+                    self.pos,
+                    xi,
+                    support2,
+                    |j, dx, dy, r2| {
+                        let d = [dx, dy];
+                        let w = self.vol[j] * self.kernel.grad_factor(r2.sqrt());
+                        // r_ji ⊗ ∇W V = −d ⊗ (g d) V
+                        for p in 0..2 {
+                            for q in 0..2 {
+                                m[p][q] -= d[p] * d[q] * w;
                             }
-                            let drho = self.rho[j] - rhoi;
-                            b[0] += drho * w * d[0];
-                            b[1] += drho * w * d[1];
                         }
-                    }
-                }
+                        let drho = self.rho[j] - rhoi;
+                        b[0] += drho * w * d[0];
+                        b[1] += drho * w * d[1];
+                    },
+                );
                 let p_i = self.p[i];
-                for r in self.wall_cells.ranges(ix, iy).as_slice() {
-                    for k in r.start as usize..r.end as usize {
-                        let d = [
-                            xi[0] - (self.wall_pos[k][0] + r.shift_x),
-                            xi[1] - self.wall_pos[k][1],
-                        ];
-                        let r2 = d[0] * d[0] + d[1] * d[1];
-                        if r2 < support2 && r2 > 0.0 {
-                            let w = self.wall_vol[k] * self.kernel.grad_factor(r2.sqrt());
-                            for p in 0..2 {
-                                for q in 0..2 {
-                                    m[p][q] -= d[p] * d[q] * w;
-                                }
+                self.wall_cells.ranges(ix, iy).for_each_in_support(
+                    self.wall_pos,
+                    xi,
+                    support2,
+                    |k, dx, dy, r2| {
+                        let d = [dx, dy];
+                        let w = self.wall_vol[k] * self.kernel.grad_factor(r2.sqrt());
+                        for p in 0..2 {
+                            for q in 0..2 {
+                                m[p][q] -= d[p] * d[q] * w;
                             }
-                            let pk = dummy_walls::wall_pressure(
-                                p_i,
-                                rhoi,
-                                c.gravity,
-                                self.wall_acc[k],
-                                d,
-                            );
-                            let drho = (pk - p_i) * c.inv_c0sq;
-                            b[0] += drho * w * d[0];
-                            b[1] += drho * w * d[1];
                         }
-                    }
-                }
+                        let pk =
+                            dummy_walls::wall_pressure(p_i, rhoi, c.gravity, self.wall_acc[k], d);
+                        let drho = (pk - p_i) * c.inv_c0sq;
+                        b[0] += drho * w * d[0];
+                        b[1] += drho * w * d[1];
+                    },
+                );
                 *o = dd::renormalised_gradient(m, b);
             });
     }
@@ -379,77 +360,66 @@ impl<K: Kernel> View<'_, K> {
                 let (ix, iy) = self.cell_xy(i);
                 let mut d = 0.0;
                 let mut sh = [0.0; 2];
-                for r in self.cells.ranges(ix, iy).as_slice() {
-                    let (s, e) = (r.start as usize, r.end as usize);
-                    let pos = &self.pos[s..e];
-                    let vel = &self.vel[s..e];
-                    let rho = &self.rho[s..e];
-                    let vol = &self.vol[s..e];
-                    let sv = &self.shift_vel[s..e];
-                    for k in 0..pos.len() {
-                        let dx = xi[0] - (pos[k][0] + r.shift_x);
-                        let dy = xi[1] - pos[k][1];
-                        let r2 = dx * dx + dy * dy;
-                        if r2 < support2 && r2 > 0.0 {
-                            let rr = r2.sqrt();
-                            let (wk, g) = self.kernel.w_and_grad_factor(rr);
-                            let w = vol[k] * g;
-                            m1 += w * r2;
-                            m2 += w * r2 * r2 / (r2 + c.eta_h2);
-                            let vj = [vel[k][0] + sv[k][0], vel[k][1] + sv[k][1]];
-                            let uij_r = (vi[0] - vj[0]) * dx + (vi[1] - vj[1]) * dy;
-                            let mut t = rhoi * uij_r * w;
-                            if c.delta_h_c0 > 0.0 {
-                                t += vol[k] * dd::molteni_colagrossi(c.delta_h_c0, g, rhoi, rho[k]);
-                                if let (Some(gi), Some(gr)) = (gi, grad_rho) {
-                                    let gj = gr[s + k];
-                                    t += vol[k]
-                                        * dd::antuono_correction(
-                                            c.delta_h_c0,
-                                            g,
-                                            [gi[0] + gj[0], gi[1] + gj[1]],
-                                            [dx, dy],
-                                        );
-                                }
-                            }
-                            d += t;
-                            if let Some((rr_w, _, inv_wdx)) = c.shifting {
-                                let ww =
-                                    particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
-                                sh[0] += ww * dx;
-                                sh[1] += ww * dy;
+                let (vel, rho, vol, sv) = (self.vel, self.rho, self.vol, self.shift_vel);
+                self.cells.ranges(ix, iy).for_each_in_support(
+                    self.pos,
+                    xi,
+                    support2,
+                    |j, dx, dy, r2| {
+                        let rr = r2.sqrt();
+                        let (wk, g) = self.kernel.w_and_grad_factor(rr);
+                        let w = vol[j] * g;
+                        m1 += w * r2;
+                        m2 += w * r2 * r2 / (r2 + c.eta_h2);
+                        let vj = [vel[j][0] + sv[j][0], vel[j][1] + sv[j][1]];
+                        let uij_r = (vi[0] - vj[0]) * dx + (vi[1] - vj[1]) * dy;
+                        let mut t = rhoi * uij_r * w;
+                        if c.delta_h_c0 > 0.0 {
+                            t += vol[j] * dd::molteni_colagrossi(c.delta_h_c0, g, rhoi, rho[j]);
+                            if let (Some(gi), Some(gr)) = (gi, grad_rho) {
+                                let gj = gr[j];
+                                t += vol[j]
+                                    * dd::antuono_correction(
+                                        c.delta_h_c0,
+                                        g,
+                                        [gi[0] + gj[0], gi[1] + gj[1]],
+                                        [dx, dy],
+                                    );
                             }
                         }
-                    }
-                }
-                for r in self.wall_cells.ranges(ix, iy).as_slice() {
-                    for k in r.start as usize..r.end as usize {
-                        let dx = xi[0] - (self.wall_pos[k][0] + r.shift_x);
-                        let dy = xi[1] - self.wall_pos[k][1];
-                        let r2 = dx * dx + dy * dy;
-                        if r2 < support2 && r2 > 0.0 {
-                            let rr = r2.sqrt();
-                            let (wk, g) = self.kernel.w_and_grad_factor(rr);
-                            let w = self.wall_vol[k] * g;
-                            let vk = self.wall_vel[k];
-                            m1 += w * r2;
-                            m2 += w * r2 * r2 / (r2 + c.eta_h2);
-                            wn[0] -= w * dx;
-                            wn[1] -= w * dy;
-                            // mirrored dummy velocity 2 v_k − v_i (SPHinXsys' wall continuity)
-                            d += c.wall_continuity_factor
-                                * rhoi
-                                * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy)
-                                * w;
-                            if let Some((rr_w, _, inv_wdx)) = c.shifting {
-                                let ww =
-                                    particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
-                                sh[0] += ww * dx;
-                                sh[1] += ww * dy;
-                            }
+                        d += t;
+                        if let Some((rr_w, _, inv_wdx)) = c.shifting {
+                            let ww = particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
+                            sh[0] += ww * dx;
+                            sh[1] += ww * dy;
                         }
-                    }
-                }
+                    },
+                );
+                self.wall_cells.ranges(ix, iy).for_each_in_support(
+                    self.wall_pos,
+                    xi,
+                    support2,
+                    |k, dx, dy, r2| {
+                        let rr = r2.sqrt();
+                        let (wk, g) = self.kernel.w_and_grad_factor(rr);
+                        let w = self.wall_vol[k] * g;
+                        let vk = self.wall_vel[k];
+                        m1 += w * r2;
+                        m2 += w * r2 * r2 / (r2 + c.eta_h2);
+                        wn[0] -= w * dx;
+                        wn[1] -= w * dy;
+                        // mirrored dummy velocity 2 v_k − v_i (SPHinXsys' wall continuity)
+                        d += c.wall_continuity_factor
+                            * rhoi
+                            * ((vi[0] - vk[0]) * dx + (vi[1] - vk[1]) * dy)
+                            * w;
+                        if let Some((rr_w, _, inv_wdx)) = c.shifting {
+                            let ww = particle_shifting::weight_with(power, wk, inv_wdx, rr_w) * w;
+                            sh[0] += ww * dx;
+                            sh[1] += ww * dy;
+                        }
+                    },
+                );
                 *d_out = d;
                 *s_out = sh;
                 *wn_out = wn;
