@@ -1,7 +1,9 @@
 //! The δ+-SPH pair sums (Sun, Colagrossi, Marrone, Zhang, CMAME 315 (2017) 25; Antuono et al.,
 //! CPC 181 (2010) 532), in gather form: every pass loops over the particles it updates, in
 //! parallel, and each particle sums over its own neighbours, so no two threads write the same
-//! memory and the result does not depend on the thread count.
+//! memory and the result does not depend on the thread count. Each particle's neighbours are
+//! the candidates of its 3 × 3 cells that [`crate::cell_list::Ranges::for_each_in_support`]
+//! keeps (the support test without a branch per candidate).
 //!
 //! Notation: r_ij = r_i − r_j, g_ij = W'(r_ij)/r_ij (so ∇_iW_ij = g_ij r_ij), V_j = m/ρ_j,
 //! p = c0²(ρ − ρ0).
