@@ -59,8 +59,8 @@ impl Ranges {
     /// advances by the test's 0 or 1), then `f` runs over the list. Only about a third of the
     /// 3 × 3 cells' candidates lie inside the support (π(2h)²/(6h)² = 0.35), and once the
     /// particles leave the initial lattice the test's outcome is unpredictable: as a branch it
-    /// cost about a quarter of a pair pass in mispredictions (fluid-sph/docs/benchmark.md,
-    /// session 10). The order, and every floating-point operation, is that of the plain loop.
+    /// made the pair passes about 20 % dearer on disordered particles than on the lattice, at the
+    /// same pair counts (fluid-sph/docs/benchmark.md, session 10). The order, and every floating-point operation, is that of the plain loop.
     #[inline(always)]
     pub fn for_each_in_support(
         &self,
@@ -456,15 +456,6 @@ mod tests {
         }
         let mut multi_block = 0;
         for (i, &pi) in sorted.iter().enumerate() {
-            let mut found: Vec<usize> = Vec::new();
-            for r in cl.ranges_at(pi).as_slice() {
-                for j in r.start as usize..r.end as usize {
-                    let d = [pi[0] - (sorted[j][0] + r.shift_x), pi[1] - sorted[j][1]];
-                    if j != i && d[0] * d[0] + d[1] * d[1] < support * support {
-                        found.push(j);
-                    }
-                }
-            }
             // the branch-free filter visits the same pairs, in index order, with the same bits
             // (rows here hold about 60 candidates: several blocks per range)
             let mut plain = Vec::new();
@@ -488,6 +479,8 @@ mod tests {
             );
             let longest = ranges.as_slice().iter().map(|r| r.end - r.start).max();
             multi_block += usize::from(longest > Some(SUPPORT_BLOCK as u32));
+            // the cell list finds every neighbour (r² > 0 is j ≠ i: no two points coincide)
+            let mut found: Vec<usize> = plain.iter().map(|p| p.0).collect();
             found.sort_unstable();
             let mut brute: Vec<usize> = (0..sorted.len())
                 .filter(|&j| {

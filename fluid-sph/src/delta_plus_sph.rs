@@ -99,6 +99,19 @@ pub struct View<'a, K: Kernel> {
 
 const MIN_LEN: usize = 256;
 
+/// One neighbour's terms of the renormalised density gradient, with d = r_ij and
+/// w = V_j g_ij: M −= d ⊗ d w (r_ji ⊗ ∇W V = −d ⊗ (g d) V) and b += (ρ_j − ρ_i) w d.
+#[inline(always)]
+fn add_gradient_moments(m: &mut [[f64; 2]; 2], b: &mut [f64; 2], d: [f64; 2], w: f64, drho: f64) {
+    for p in 0..2 {
+        for q in 0..2 {
+            m[p][q] -= d[p] * d[q] * w;
+        }
+    }
+    b[0] += drho * w * d[0];
+    b[1] += drho * w * d[1];
+}
+
 impl<K: Kernel> View<'_, K> {
     #[inline(always)]
     fn cell_xy(&self, i: usize) -> (usize, usize) {
@@ -243,17 +256,8 @@ impl<K: Kernel> View<'_, K> {
                     xi,
                     support2,
                     |j, dx, dy, r2| {
-                        let d = [dx, dy];
                         let w = self.vol[j] * self.kernel.grad_factor(r2.sqrt());
-                        // r_ji ⊗ ∇W V = −d ⊗ (g d) V
-                        for p in 0..2 {
-                            for q in 0..2 {
-                                m[p][q] -= d[p] * d[q] * w;
-                            }
-                        }
-                        let drho = self.rho[j] - rhoi;
-                        b[0] += drho * w * d[0];
-                        b[1] += drho * w * d[1];
+                        add_gradient_moments(&mut m, &mut b, [dx, dy], w, self.rho[j] - rhoi);
                     },
                 );
                 let p_i = self.p[i];
@@ -264,16 +268,9 @@ impl<K: Kernel> View<'_, K> {
                     |k, dx, dy, r2| {
                         let d = [dx, dy];
                         let w = self.wall_vol[k] * self.kernel.grad_factor(r2.sqrt());
-                        for p in 0..2 {
-                            for q in 0..2 {
-                                m[p][q] -= d[p] * d[q] * w;
-                            }
-                        }
                         let pk =
                             dummy_walls::wall_pressure(p_i, rhoi, c.gravity, self.wall_acc[k], d);
-                        let drho = (pk - p_i) * c.inv_c0sq;
-                        b[0] += drho * w * d[0];
-                        b[1] += drho * w * d[1];
+                        add_gradient_moments(&mut m, &mut b, d, w, (pk - p_i) * c.inv_c0sq);
                     },
                 );
                 *o = dd::renormalised_gradient(m, b);
