@@ -332,23 +332,37 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         }
     }
     if interrupted {
-        let mut summary =
-            fsi_reference::Summary::new(&case.name, fsi_reference::RunStatus::Interrupted);
-        summary.sim_time_s = std::fs::read_to_string(run_dir.file("probes.csv"))
+        // The participant, on SIGTERM, ends after its current step and writes an `interrupted`
+        // summary with what it measured; if it could not (killed after the grace time), say at
+        // least how far the probes got.
+        let written = std::fs::read_to_string(run_dir.file("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|v| v.get("status").and_then(|s| s.as_str()) == Some("interrupted"));
+        let sim_time_s = std::fs::read_to_string(run_dir.file("probes.csv"))
             .ok()
             .and_then(|t| fsi_reference::Probes::parse(&t).ok())
             .and_then(|p| p.last_time())
             .unwrap_or(0.0);
         let message = format!(
-            "interrupted by a signal at t = {} s; single-participant runs write no restart \
-             checkpoint: run the case again (what was written stays in {})",
-            summary.sim_time_s,
+            "interrupted by a signal at t = {sim_time_s} s; single-participant runs write no \
+             restart checkpoint: run the case again (what was written stays in {})",
             out.display()
         );
-        summary.error = Some(message.clone());
-        run_dir
-            .write_summary(&summary)
-            .with_context(|| format!("cannot write the summary into {}", out.display()))?;
+        if !written {
+            let mut summary =
+                fsi_reference::Summary::new(&case.name, fsi_reference::RunStatus::Interrupted);
+            summary.sim_time_s = sim_time_s;
+            summary.error = Some(message.clone());
+            run_dir
+                .write_summary(&summary)
+                .with_context(|| format!("cannot write the summary into {}", out.display()))?;
+        }
+        // the report of the part that ran (the summary keeps its status and message)
+        match fsi_reference::report(&out) {
+            Ok(outcome) => print_outcome(&outcome),
+            Err(e) => eprintln!("fsi: report failed: {e}"),
+        }
         eprintln!("fsi: {message}");
         return Ok(ExitCode::from(fsi_coupler::signals::INTERRUPTED_EXIT));
     }
@@ -564,19 +578,44 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
     }
     let run_dir = fsi_reference::RunDir::open(&a.out)
         .with_context(|| format!("cannot open run directory {}", a.out.display()))?;
-    match which {
+    // `fsi` ends a single-participant run with SIGTERM: the participant finishes its step and
+    // writes an `interrupted` summary of what it measured.
+    let stop =
+        Some(fsi_coupler::signals::stop_flag().context("cannot install the signal handlers")?);
+    let status = match which {
         ParticipantCommand::SolidFem(_) => {
-            solid_fem::standalone::run(&case, &run_dir, &Default::default())
-                .with_context(|| format!("solid-fem failed on {}", a.case.display()))?;
+            let options = solid_fem::standalone::StandaloneOptions {
+                stop,
+                ..Default::default()
+            };
+            solid_fem::standalone::run(&case, &run_dir, &options)
+                .with_context(|| format!("solid-fem failed on {}", a.case.display()))?
+                .summary
+                .status
         }
         ParticipantCommand::SolidSph(_) => {
-            fluid_sph::total_lagrangian::standalone::run(&case, &run_dir, &Default::default())
-                .with_context(|| format!("solid-sph failed on {}", a.case.display()))?;
+            let options = fluid_sph::total_lagrangian::standalone::StandaloneOptions {
+                stop,
+                ..Default::default()
+            };
+            fluid_sph::total_lagrangian::standalone::run(&case, &run_dir, &options)
+                .with_context(|| format!("solid-sph failed on {}", a.case.display()))?
+                .summary
+                .status
         }
         ParticipantCommand::FluidSph(_) => {
-            fluid_sph::standalone::run(&case, &run_dir, &Default::default())
-                .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?;
+            let options = fluid_sph::standalone::StandaloneOptions {
+                stop,
+                ..Default::default()
+            };
+            fluid_sph::standalone::run(&case, &run_dir, &options)
+                .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?
+                .summary
+                .status
         }
+    };
+    if status == fsi_reference::RunStatus::Interrupted {
+        return Ok(ExitCode::from(fsi_coupler::signals::INTERRUPTED_EXIT));
     }
     Ok(ExitCode::SUCCESS)
 }

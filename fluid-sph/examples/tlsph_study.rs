@@ -125,6 +125,7 @@ fn main() -> Result<()> {
         vtk: args.out.is_some(),
         progress: false,
         params: Some(params),
+        stop: None,
     };
     let outcome = run(&case, &run_dir, &opts).context("TLSPH run")?;
     let s = &outcome.summary;

@@ -69,13 +69,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
     run_dir
         .write_case(&case_data.to_toml_string())
         .with_context(|| format!("cannot write case.toml into {}", out.display()))?;
+    let stop = fsi_reference::signals::stop_flag().context("cannot install the signal handlers")?;
     let options = StandaloneOptions {
         vtk: !no_vtk,
         progress: !quiet,
         threads,
+        stop: Some(stop),
         ..StandaloneOptions::default()
     };
-    standalone::run(&case_data, &run_dir, &options).with_context(|| {
+    let outcome = standalone::run(&case_data, &run_dir, &options).with_context(|| {
         format!(
             "{} failed; {} keeps what was written",
             case_data.name,
@@ -83,5 +85,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
         )
     })?;
     println!("{}", out.join("summary.json").display());
+    if outcome.summary.status == fsi_reference::RunStatus::Interrupted {
+        if let Some(text) = &outcome.summary.error {
+            eprintln!("fluid-sph: {text}");
+        }
+        return Ok(ExitCode::from(fsi_reference::signals::INTERRUPTED_EXIT));
+    }
     Ok(ExitCode::SUCCESS)
 }

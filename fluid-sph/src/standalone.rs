@@ -24,6 +24,11 @@
 //!
 //! A blow-up stops the run with the time, the particle's position and the quantity, writes a
 //! failed summary and returns the error; nothing non-finite is ever written.
+//!
+//! [`StandaloneOptions::stop`] (the binaries' SIGINT/SIGTERM flag, `fsi_reference::signals`)
+//! ends the run after the current step: the outputs are flushed and the summary, with status
+//! `interrupted` and the time reached, holds what the probes measured up to then (a periodic
+//! analysis of the last full period found so far). There is no restart for a standalone run.
 
 use crate::SphError;
 use crate::from_case::{geometry_from_case, params_from_case};
@@ -37,13 +42,15 @@ use fsi_reference::{
     RunStatus, SignalKind, Summary, TimeSeries, last_full_period, settled,
 };
 use serde_json::json;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Name this participant writes under in `log.txt`.
 pub const PARTICIPANT: &str = "fluid-sph";
 
 /// Options of [`run`] that are not part of the case.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct StandaloneOptions {
     /// Write the ParaView series (default true).
     pub vtk: bool,
@@ -57,6 +64,9 @@ pub struct StandaloneOptions {
     pub force_filter_s: f64,
     /// Trailing window of the steady analysis [s] (default 1.0, at most half the run).
     pub steady_window_s: f64,
+    /// Raised by a signal handler: end after the current step with an `interrupted` summary
+    /// (default `None`: run to the end).
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl Default for StandaloneOptions {
@@ -67,6 +77,7 @@ impl Default for StandaloneOptions {
             threads: 0,
             force_filter_s: 0.02,
             steady_window_s: 1.0,
+            stop: None,
         }
     }
 }
@@ -222,6 +233,8 @@ fn run_inner(
         )
     });
     let mut stopped = None;
+    let stop_requested = || opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let mut interrupted = false;
     let progress_of = |s: &FluidSolver| -> Progress {
         Some((
             s.time(),
@@ -293,6 +306,10 @@ fn run_inner(
             if t >= end_time - tol || stopped.is_some() {
                 break;
             }
+            if stop_requested() {
+                interrupted = true;
+                break;
+            }
             // probes are taken at the first step that reaches their time (steps are not shortened
             // to land on probe times, which would add steps); only the end time is hit exactly
             let dt = solver.time_step_limits().dt().min(end_time - t);
@@ -325,7 +342,21 @@ fn run_inner(
     }
 
     // summary
-    let mut summary = Summary::new(&case.name, RunStatus::Ok);
+    let status = if interrupted {
+        RunStatus::Interrupted
+    } else {
+        RunStatus::Ok
+    };
+    let mut summary = Summary::new(&case.name, status);
+    if interrupted {
+        let text = format!(
+            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; a standalone \
+             run has no restart: the values are those of the probes up to then",
+            solver.time()
+        );
+        say(log, opts, &text).map_err(|e| (e.into(), progress_of(&solver)))?;
+        summary.error = Some(text);
+    }
     summary.wall_time_s = start.elapsed().as_secs_f64();
     summary.sim_time_s = solver.time();
     summary.threads = threads;

@@ -165,3 +165,32 @@ fn escape_through_a_wall_is_detected() {
         other => panic!("unexpected {other}"),
     }
 }
+
+#[test]
+fn a_raised_stop_flag_ends_the_run_with_an_interrupted_summary() {
+    let case = fsi_cases::Case::load(
+        &fsi_cases::bundled_case_path("cfd2"),
+        &["run.end_time=1".to_string()],
+    )
+    .unwrap();
+    let dir = temp_dir("stop");
+    let run_dir = fsi_reference::RunDir::create(&dir).unwrap();
+    run_dir.write_case(&case.to_toml_string()).unwrap();
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let opts = StandaloneOptions {
+        progress: false,
+        vtk: false,
+        stop: Some(flag),
+        ..StandaloneOptions::default()
+    };
+    let out = standalone::run(&case, &run_dir, &opts).unwrap();
+    assert_eq!(out.summary.status, fsi_reference::RunStatus::Interrupted);
+    assert_eq!(out.steps, 0);
+    assert!(out.summary.error.as_deref().unwrap().contains("t = 0 s"));
+    let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"interrupted\""), "{json}");
+    // the initial probe row is written before the flag is seen
+    let probes = std::fs::read_to_string(dir.join("probes.csv")).unwrap();
+    assert_eq!(probes.lines().count(), 2, "{probes}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

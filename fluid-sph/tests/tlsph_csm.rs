@@ -25,6 +25,7 @@ fn quiet() -> StandaloneOptions {
         vtk: false,
         progress: false,
         params: None,
+        stop: None,
     }
 }
 

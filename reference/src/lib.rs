@@ -42,6 +42,7 @@ pub mod pictures;
 pub mod plot;
 pub mod report;
 pub mod rundir;
+pub mod signals;
 pub mod steady;
 pub mod summary;
 pub mod table;

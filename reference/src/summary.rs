@@ -23,8 +23,8 @@ pub enum RunStatus {
     Ok,
     /// The run failed; `error` says why.
     Failed,
-    /// The run was stopped by SIGINT/SIGTERM after writing a restart checkpoint; `error` says
-    /// how to resume.
+    /// The run was stopped by SIGINT/SIGTERM; `error` says at which time and, for a coupled
+    /// run (which writes a restart checkpoint first), how to resume.
     Interrupted,
 }
 

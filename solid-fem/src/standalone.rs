@@ -42,12 +42,16 @@ use crate::vtk::{VtkError, VtkSeries};
 pub const PARTICIPANT: &str = "solid-fem";
 
 /// Options of [`run`] that are not part of the case.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct StandaloneOptions {
     /// Write the ParaView series (default `true`).
     pub vtk: bool,
     /// Print progress lines to stderr (default `true`).
     pub progress: bool,
+    /// Raised by a signal handler (`fsi_reference::signals`): end after the current step with
+    /// the outputs flushed and an `interrupted` summary of what was measured so far (default
+    /// `None`: run to the end).
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Default for StandaloneOptions {
@@ -55,6 +59,7 @@ impl Default for StandaloneOptions {
         Self {
             vtk: true,
             progress: true,
+            stop: None,
         }
     }
 }
@@ -266,7 +271,16 @@ fn run_dynamic(
     let (mut steps, mut newton_iterations, mut cutbacks) = (0usize, 0usize, 0usize);
     let mut next_progress = 0.1 * end_time;
     let mut step_index = 0u64;
+    let mut interrupted = false;
     while integrator.state().t < end_time - tolerance {
+        if options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+        {
+            interrupted = true;
+            break;
+        }
         step_index += 1;
         // t_k = k Δt (the last step may be shorter), so times carry no accumulated round-off.
         let mut t_next = step_index as f64 * dt;
@@ -313,7 +327,23 @@ fn run_dynamic(
     }
     let state = integrator.state();
     let final_a = integrator.model().point_a(&state.u);
-    let mut summary = Summary::new(&case.name, RunStatus::Ok);
+    let mut summary = Summary::new(
+        &case.name,
+        if interrupted {
+            RunStatus::Interrupted
+        } else {
+            RunStatus::Ok
+        },
+    );
+    if interrupted {
+        let text = format!(
+            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; a standalone \
+             run has no restart: the values are those of the probes up to then",
+            state.t
+        );
+        say(log, options, &text)?;
+        summary.error = Some(text);
+    }
     let mut analysis_notes = serde_json::Map::new();
     for (quantity, series) in [(Quantity::UxA, &ux), (Quantity::UyA, &uy)] {
         match measure_periodic(&t_series, series) {

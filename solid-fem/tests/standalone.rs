@@ -32,6 +32,7 @@ fn case(stem: &str, overrides: &[&str]) -> Case {
 const QUIET: StandaloneOptions = StandaloneOptions {
     vtk: true,
     progress: false,
+    stop: None,
 };
 
 fn summary_json(dir: &RunDir) -> serde_json::Value {

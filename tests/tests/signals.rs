@@ -255,6 +255,15 @@ fn ctrl_c_stops_a_single_participant_run() {
     let s = read_summary(&out);
     assert_eq!(s["status"], "interrupted", "{s}");
     assert!(s["sim_time_s"].as_f64().unwrap() > 0.0, "{s}");
+    // the participant itself wrote it, on fsi's SIGTERM, with its solver details
+    assert!(s["solid_fem"]["newton_iterations"].is_number(), "{s}");
+    assert!(
+        s["error"]
+            .as_str()
+            .unwrap()
+            .contains("interrupted by a signal"),
+        "{s}"
+    );
     let needle = out.to_str().unwrap().to_owned();
     let deadline = Instant::now() + Duration::from_secs(10);
     while !processes_mentioning(&needle).is_empty() {

@@ -42,12 +42,16 @@ use crate::SphError;
 pub const PARTICIPANT: &str = "solid-sph";
 
 /// Options of [`run`] that are not part of the case.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct StandaloneOptions {
     /// Write the ParaView series (default `true`).
     pub vtk: bool,
     /// Print progress lines to stderr (default `true`).
     pub progress: bool,
+    /// Raised by a signal handler (`fsi_reference::signals`): end after the current step with
+    /// the outputs flushed and an `interrupted` summary of what was measured so far (default
+    /// `None`: run to the end).
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// Replace the parameters read from the case (studies of knobs outside the schema).
     pub params: Option<SphSolidParams>,
 }
@@ -57,6 +61,7 @@ impl Default for StandaloneOptions {
         Self {
             vtk: true,
             progress: true,
+            stop: None,
             params: None,
         }
     }
@@ -257,7 +262,16 @@ fn run_dynamic(
     let mut next_progress = 0.1 * end_time;
     let (mut steps, mut dt) = (0usize, 0.0);
     let mut k = 0u64;
+    let mut interrupted = false;
     while state.t < end_time - tolerance {
+        if options
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+        {
+            interrupted = true;
+            break;
+        }
         k += 1;
         // t_k = k Δt (the last one may be shorter): no accumulated round-off in the times.
         let t_next = (k as f64 * step).min(end_time);
@@ -291,7 +305,23 @@ fn run_dynamic(
         }
     }
     let final_a = plate.point_a_displacement(&state.u);
-    let mut summary = Summary::new(&case.name, RunStatus::Ok);
+    let mut summary = Summary::new(
+        &case.name,
+        if interrupted {
+            RunStatus::Interrupted
+        } else {
+            RunStatus::Ok
+        },
+    );
+    if interrupted {
+        let text = format!(
+            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; a standalone \
+             run has no restart: the values are those of the probes up to then",
+            state.t
+        );
+        say(log, options, &text)?;
+        summary.error = Some(text);
+    }
     let mut analysis_notes = serde_json::Map::new();
     for (quantity, series) in [(Quantity::UxA, &ux), (Quantity::UyA, &uy)] {
         match measure_periodic(&t_series, series) {

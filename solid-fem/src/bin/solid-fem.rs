@@ -65,11 +65,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
     run_dir
         .write_case(&case_data.to_toml_string())
         .with_context(|| format!("cannot write case.toml into {}", out.display()))?;
+    let stop = fsi_reference::signals::stop_flag().context("cannot install the signal handlers")?;
     let options = StandaloneOptions {
         vtk: !no_vtk,
         progress: !quiet,
+        stop: Some(stop),
     };
-    standalone::run(&case_data, &run_dir, &options).with_context(|| {
+    let run = standalone::run(&case_data, &run_dir, &options).with_context(|| {
         format!(
             "{} failed; {} keeps what was written",
             case_data.name,
@@ -83,5 +85,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
         fsi_reference::report::comparison_table(&outcome.measurements)
     );
     println!("run directory: {}", out.display());
+    if run.summary.status == fsi_reference::RunStatus::Interrupted {
+        if let Some(text) = &run.summary.error {
+            eprintln!("solid-fem: {text}");
+        }
+        return Ok(ExitCode::from(fsi_reference::signals::INTERRUPTED_EXIT));
+    }
     Ok(ExitCode::SUCCESS)
 }
