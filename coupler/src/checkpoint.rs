@@ -374,6 +374,62 @@ pub fn remove_other_generations(run_dir: &Path, keep: u64) {
     }
 }
 
+/// The restart file of a fluid-only run, `RUN/checkpoint/fluid-sph.bin`: one state,
+/// replaced atomically at every checkpoint (written by the standalone fluid itself; there is
+/// no coupler state to commit a generation).
+pub const STANDALONE_FLUID_FILE: &str = "fluid-sph.bin";
+
+/// `RUN/checkpoint/fluid-sph.bin`.
+pub fn standalone_fluid_file(run_dir: &Path) -> PathBuf {
+    dir(run_dir).join(STANDALONE_FLUID_FILE)
+}
+
+/// [`fluid_sph::standalone::RestartStore`] on [`standalone_fluid_file`], in this module's
+/// container (writer `fluid-sph`, the case hash, the window field holding the fluid's step
+/// count, the time).
+#[derive(Debug, Clone)]
+pub struct StandaloneFluidStore {
+    path: PathBuf,
+    case_hash: u64,
+}
+
+impl StandaloneFluidStore {
+    /// The store of the run in `run_dir`, for `case` (the run directory's case.toml).
+    pub fn new(run_dir: &Path, case: &fsi_cases::Case) -> Self {
+        Self {
+            path: standalone_fluid_file(run_dir),
+            case_hash: case.hash(),
+        }
+    }
+
+    /// Reads the restart state, checking writer and case hash.
+    pub fn read(&self) -> Result<fluid_sph::standalone::StandaloneRestart, CheckpointError> {
+        let (header, state): (_, fluid_sph::standalone::StandaloneRestart) =
+            read_file(&self.path, "fluid-sph", self.case_hash)?;
+        if header.t.to_bits() != state.time().to_bits() {
+            return Err(CheckpointError::Mismatch {
+                path: self.path.clone(),
+                what: format!("header time {} s, state time {} s", header.t, state.time()),
+            });
+        }
+        Ok(state)
+    }
+}
+
+impl fluid_sph::standalone::RestartStore for StandaloneFluidStore {
+    fn save(&mut self, restart: &fluid_sph::standalone::StandaloneRestart) -> Result<(), String> {
+        let header = FileHeader {
+            writer: "fluid-sph".to_string(),
+            case_hash: self.case_hash,
+            window: restart.fluid.steps(),
+            t: restart.time(),
+        };
+        write_file(&self.path, &header, restart)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

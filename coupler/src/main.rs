@@ -158,6 +158,10 @@ struct ParticipantArgs {
     /// run id in the environment) instead of running standalone.
     #[arg(long)]
     serve: bool,
+    /// Standalone fluid: continue from the run directory's restart checkpoint
+    /// (`checkpoint/fluid-sph.bin`).
+    #[arg(long, conflicts_with = "serve")]
+    resume: bool,
 }
 
 fn main() -> ExitCode {
@@ -268,7 +272,6 @@ fn run(args: RunArgs) -> Result<ExitCode> {
     run_dir
         .write_case(&case.to_toml_string())
         .with_context(|| format!("cannot write the case into {}", out.display()))?;
-    let resolved = run_dir.path().join("case.toml");
     let started = if participants.is_empty() {
         format!(
             "fluid-sph + {} + coupler",
@@ -297,19 +300,39 @@ fn run(args: RunArgs) -> Result<ExitCode> {
         return coupled(&case, &run_dir, &opts);
     }
 
-    let participant_args = vec![
+    single(&case, &run_dir, &participants, args.threads, &stop, false)
+}
+
+/// A fluid-only or solid-only run: its one participant runs standalone (`resume`: the fluid
+/// continues from `RUN/checkpoint/fluid-sph.bin`); SIGINT/SIGTERM to `fsi` stop it with
+/// SIGTERM, on which it ends after its step with an `interrupted` summary (the fluid with a
+/// restart checkpoint first).
+fn single(
+    case: &Case,
+    run_dir: &fsi_reference::RunDir,
+    participants: &[Participant],
+    threads: Option<usize>,
+    stop: &std::sync::atomic::AtomicBool,
+    resume: bool,
+) -> Result<ExitCode> {
+    let out = run_dir.path().to_path_buf();
+    let resolved = run_dir.path().join("case.toml");
+    let mut participant_args = vec![
         "--case".to_string(),
         resolved.display().to_string(),
         "--out".to_string(),
         out.display().to_string(),
     ];
+    if resume {
+        participant_args.push("--resume".to_string());
+    }
     let mut processes = Vec::new();
-    for p in &participants {
+    for p in participants {
         processes.push(ParticipantProcess::spawn(
             *p,
             &participant_args,
             &[],
-            args.threads,
+            threads,
         )?);
     }
     let mut failed = Vec::new();
@@ -344,12 +367,32 @@ fn run(args: RunArgs) -> Result<ExitCode> {
             .and_then(|t| fsi_reference::Probes::parse(&t).ok())
             .and_then(|p| p.last_time())
             .unwrap_or(0.0);
-        let message = format!(
-            "interrupted by a signal at t = {sim_time_s} s; single-participant runs write no \
-             restart checkpoint: run the case again (what was written stays in {})",
-            out.display()
-        );
-        if !written {
+        let message = if fsi_coupler::checkpoint::standalone_fluid_file(&out).exists() {
+            format!(
+                "interrupted by a signal at t = {sim_time_s} s; checkpoint written: continue \
+                 with `fsi run --resume {}`",
+                out.display()
+            )
+        } else {
+            format!(
+                "interrupted by a signal at t = {sim_time_s} s; solid-only runs write no \
+                 restart checkpoint: run the case again (what was written stays in {})",
+                out.display()
+            )
+        };
+        if written {
+            // the participant's summary, with the command that continues the run
+            let path = run_dir.file("summary.json");
+            if let Some(mut v) = std::fs::read_to_string(&path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            {
+                v["error"] = serde_json::Value::String(message.clone());
+                let text = serde_json::to_string_pretty(&v).unwrap_or_default();
+                fsi_reference::rundir::write_atomic(&path, text.as_bytes())
+                    .with_context(|| format!("cannot update {}", path.display()))?;
+            }
+        } else {
             let mut summary =
                 fsi_reference::Summary::new(&case.name, fsi_reference::RunStatus::Interrupted);
             summary.sim_time_s = sim_time_s;
@@ -422,9 +465,30 @@ fn resume(
     let case =
         load_case(&case_file, &[]).with_context(|| format!("cannot resume {}", dir.display()))?;
     let scene = case.derived().scene;
+    if scene.fluid && !scene.solid {
+        let file = fsi_coupler::checkpoint::standalone_fluid_file(dir);
+        if !file.exists() {
+            bail!(
+                "cannot resume {}: no restart checkpoint {} (the run stopped before its first \
+                 checkpoint, or was started before fluid-only runs wrote them)",
+                dir.display(),
+                file.display()
+            );
+        }
+        eprintln!("fsi: resuming {} in {}", case.name, dir.display());
+        return single(
+            &case,
+            &run_dir,
+            &[Participant::FluidSph],
+            threads,
+            &stop,
+            true,
+        );
+    }
     if !(scene.fluid && scene.solid) {
         bail!(
-            "cannot resume {}: only coupled runs (fluid + solid) write restart checkpoints",
+            "cannot resume {}: solid-only runs write no restart checkpoints (they take seconds \
+             to minutes: run the case again)",
             dir.display()
         );
     }
@@ -608,10 +672,22 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
                 stop,
                 ..Default::default()
             };
-            fluid_sph::standalone::run(&case, &run_dir, &options)
-                .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?
-                .summary
-                .status
+            let mut store = fsi_coupler::checkpoint::StandaloneFluidStore::new(&a.out, &case);
+            let resume = if a.resume {
+                Some(store.read().context("cannot resume the fluid")?)
+            } else {
+                None
+            };
+            fluid_sph::standalone::run_resumable(
+                &case,
+                &run_dir,
+                &options,
+                Some(&mut store),
+                resume,
+            )
+            .with_context(|| format!("fluid-sph failed on {}", a.case.display()))?
+            .summary
+            .status
         }
     };
     if status == fsi_reference::RunStatus::Interrupted {

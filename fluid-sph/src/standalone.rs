@@ -28,9 +28,16 @@
 //! [`StandaloneOptions::stop`] (the binaries' SIGINT/SIGTERM flag, `fsi_reference::signals`)
 //! ends the run after the current step: the outputs are flushed and the summary, with status
 //! `interrupted` and the time reached, holds what the probes measured up to then (a periodic
-//! analysis of the last full period found so far). There is no restart for a standalone run.
+//! analysis of the last full period found so far).
+//!
+//! Restart ([`run_resumable`]): with a [`RestartStore`], the loop hands a
+//! [`StandaloneRestart`] (the fluid's checkpoint and the loop's own state) to the store every
+//! `run.checkpoint_interval` of simulated time and when it is interrupted; given one back, it
+//! continues bit for bit (`probes.csv` cut back to what it held at the checkpoint). The file
+//! container is the caller's (`fsi run --resume` for fluid-only cases).
 
 use crate::SphError;
+use crate::coupling::FluidCheckpoint;
 use crate::from_case::{geometry_from_case, params_from_case};
 use crate::scene::Scene;
 use crate::solver::FluidSolver;
@@ -91,6 +98,9 @@ pub enum StandaloneError {
     /// Writing the run directory failed.
     #[error(transparent)]
     RunDir(#[from] RunDirError),
+    /// The restart store failed, or a restart state does not fit the case.
+    #[error("restart: {0}")]
+    Restart(String),
 }
 
 /// What a finished run produced.
@@ -100,6 +110,58 @@ pub struct StandaloneOutcome {
     pub summary: Summary,
     /// Fluid steps.
     pub steps: u64,
+}
+
+/// Everything the standalone loop needs to continue a run bit for bit: the fluid's state and
+/// the loop's own (the probe, snapshot and checkpoint schedules, the force integral since the
+/// last probe row, the series measured so far, the ParaView series, the length of
+/// `probes.csv`).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct StandaloneRestart {
+    /// The fluid.
+    pub fluid: FluidCheckpoint,
+    /// Time of the next probe row [s].
+    pub next_probe: f64,
+    /// Time of the next ParaView snapshot [s].
+    pub next_output: f64,
+    /// Time of the next periodic checkpoint [s].
+    pub next_checkpoint: f64,
+    /// Index of the next snapshot file.
+    pub snapshot: usize,
+    /// `∫ F dt` since the last probe row [N s/m].
+    pub impulse: [f64; 2],
+    /// Duration of that integral [s].
+    pub impulse_t: f64,
+    /// Probe times of the measured series [s].
+    pub ts: Vec<f64>,
+    /// Drag at those times [N/m].
+    pub drag: Vec<f64>,
+    /// Lift at those times [N/m].
+    pub lift: Vec<f64>,
+    /// Bytes of `probes.csv` written up to the checkpoint.
+    pub probes_len: u64,
+    /// Time of its last row [s].
+    pub probes_last_t: Option<f64>,
+    /// Entries of `vtk/fluid.pvd`.
+    pub fluid_pvd: Vec<(f64, String)>,
+    /// Entries of `vtk/walls.pvd`.
+    pub walls_pvd: Vec<(f64, String)>,
+    /// Wall time of the run before this checkpoint, all earlier processes together [s].
+    pub wall_time_s: f64,
+}
+
+impl StandaloneRestart {
+    /// Simulated time of the checkpoint [s].
+    pub fn time(&self) -> f64 {
+        self.fluid.time()
+    }
+}
+
+/// Where a standalone run puts its restart states (the caller's file container).
+pub trait RestartStore: Send {
+    /// Stores `restart`, replacing the previous one only once it is safely written; the error
+    /// text names the file.
+    fn save(&mut self, restart: &StandaloneRestart) -> Result<(), String>;
 }
 
 fn say(log: &mut LogWriter, opts: &StandaloneOptions, text: &str) -> Result<(), RunDirError> {
@@ -115,10 +177,27 @@ pub fn run(
     run_dir: &RunDir,
     opts: &StandaloneOptions,
 ) -> Result<StandaloneOutcome, StandaloneError> {
+    run_resumable(case, run_dir, opts, None, None)
+}
+
+/// [`run`] with restart states: handed to `store` every `run.checkpoint_interval` (if > 0) and
+/// on interruption; with `resume`, the run continues from that state in the same `run_dir`
+/// (same case) instead of starting at t = 0.
+pub fn run_resumable(
+    case: &Case,
+    run_dir: &RunDir,
+    opts: &StandaloneOptions,
+    store: Option<&mut dyn RestartStore>,
+    resume: Option<StandaloneRestart>,
+) -> Result<StandaloneOutcome, StandaloneError> {
     let start = Instant::now();
     let mut log = run_dir.log_writer()?;
-    say(&mut log, opts, &format!("start {}", case.name))?;
-    match run_inner(case, run_dir, opts, &mut log, start) {
+    let begin = match &resume {
+        Some(r) => format!("resume {} at t = {} s", case.name, r.time()),
+        None => format!("start {}", case.name),
+    };
+    say(&mut log, opts, &begin)?;
+    match run_inner(case, run_dir, opts, &mut log, start, store, resume) {
         Ok(o) => Ok(o),
         Err((e, progress)) => {
             let text = e.to_string();
@@ -148,6 +227,8 @@ fn run_inner(
     opts: &StandaloneOptions,
     log: &mut LogWriter,
     start: Instant,
+    mut store: Option<&mut dyn RestartStore>,
+    resume: Option<StandaloneRestart>,
 ) -> Result<StandaloneOutcome, (StandaloneError, Progress)> {
     let fail = |e: StandaloneError| (e, None);
     let geom = geometry_from_case(case).map_err(|e| fail(e.into()))?;
@@ -165,6 +246,11 @@ fn run_inner(
     params.threads = opts.threads;
     let scene = Scene::channel(&geom, &params).map_err(|e| fail(e.into()))?;
     let mut solver = FluidSolver::new(scene, params.clone()).map_err(|e| fail(e.into()))?;
+    if let Some(r) = &resume {
+        solver
+            .restore_checked(&r.fluid)
+            .map_err(|e| fail(e.into()))?;
+    }
     let threads = solver.threads();
     let end_time = case.run.end_time;
     say(
@@ -191,10 +277,26 @@ fn run_inner(
         .flat_map(|p| [format!("{}_ux", p.name), format!("{}_uy", p.name)])
         .collect();
     let cols: Vec<&str> = probe_names.iter().map(|s| s.as_str()).collect();
-    let mut probes = run_dir.probe_writer(&cols).map_err(|e| fail(e.into()))?;
+    let probes_path = run_dir.file(fsi_reference::rundir::PROBES_FILE);
+    let mut probes = match &resume {
+        // cut back to the rows of the checkpoint, then append
+        Some(r) => {
+            fsi_reference::ProbeWriter::resume(&probes_path, &cols, r.probes_len, r.probes_last_t)
+        }
+        None => run_dir.probe_writer(&cols),
+    }
+    .map_err(|e| fail(e.into()))?;
     let vtk_dir = run_dir.vtk_dir();
-    let mut fluid_pvd = PvdSeries::new(vtk_dir.join("fluid.pvd"));
-    let mut walls_pvd = PvdSeries::new(vtk_dir.join("walls.pvd"));
+    let (mut fluid_pvd, mut walls_pvd) = match &resume {
+        Some(r) => (
+            PvdSeries::with_entries(vtk_dir.join("fluid.pvd"), r.fluid_pvd.clone()),
+            PvdSeries::with_entries(vtk_dir.join("walls.pvd"), r.walls_pvd.clone()),
+        ),
+        None => (
+            PvdSeries::new(vtk_dir.join("fluid.pvd")),
+            PvdSeries::new(vtk_dir.join("walls.pvd")),
+        ),
+    };
     if opts.vtk {
         std::fs::create_dir_all(&vtk_dir).map_err(|source| {
             fail(
@@ -210,13 +312,27 @@ fn run_inner(
     let has_body = solver.bodies().iter().any(|b| b.track_force);
     let probe_interval = case.run.probe_interval;
     let output_interval = case.run.output_interval;
+    let checkpoint_interval = case.run.checkpoint_interval;
     let tol = 1e-9;
     let mut next_probe = 0.0;
     let mut next_output = 0.0;
+    let mut next_checkpoint = checkpoint_interval;
     let mut snapshot = 0usize;
     let mut impulse = [0.0f64; 2];
     let mut impulse_t = 0.0;
     let (mut ts, mut drag, mut lift) = (Vec::new(), Vec::new(), Vec::new());
+    let mut wall_before = 0.0;
+    if let Some(r) = resume {
+        next_probe = r.next_probe;
+        next_output = r.next_output;
+        next_checkpoint = r.next_checkpoint;
+        snapshot = r.snapshot;
+        impulse = r.impulse;
+        impulse_t = r.impulse_t;
+        (ts, drag, lift) = (r.ts, r.drag, r.lift);
+        wall_before = r.wall_time_s;
+    }
+    let (t_begin, steps_begin) = (solver.time(), solver.steps());
     let mut last_progress = Instant::now();
     // `[run.steady]`: stop once drag/lift have settled (fsi-reference's steady monitor).
     let mut steady = case.run.steady.as_ref().map(|st| {
@@ -232,9 +348,27 @@ fn run_inner(
             },
         )
     });
+    // the monitor of a resumed run sees the rows before the checkpoint again
+    let steady_values = |m: &fsi_reference::SteadyMonitor, d: f64, l: f64| -> Vec<f64> {
+        m.names()
+            .iter()
+            .map(|q| match q.as_str() {
+                "drag" => d,
+                "lift" => l,
+                _ => f64::NAN, // point A: no elastic plate here
+            })
+            .collect()
+    };
+    if let Some(m) = steady.as_mut() {
+        for i in 0..ts.len() {
+            let values = steady_values(m, drag[i], lift[i]);
+            let _ = m.push(ts[i], &values);
+        }
+    }
     let mut stopped = None;
     let stop_requested = || opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
     let mut interrupted = false;
+    let checkpointed = store.is_some();
     let progress_of = |s: &FluidSolver| -> Progress {
         Some((
             s.time(),
@@ -277,15 +411,7 @@ fn run_inner(
                     drag.push(f[0]);
                     lift.push(f[1]);
                     if let Some(m) = steady.as_mut() {
-                        let values: Vec<f64> = m
-                            .names()
-                            .iter()
-                            .map(|q| match q.as_str() {
-                                "drag" => f[0],
-                                "lift" => f[1],
-                                _ => f64::NAN, // point A: no elastic plate here
-                            })
-                            .collect();
+                        let values = steady_values(m, f[0], f[1]);
                         stopped = m.push(t, &values);
                     }
                 }
@@ -306,7 +432,48 @@ fn run_inner(
             if t >= end_time - tol || stopped.is_some() {
                 break;
             }
-            if stop_requested() {
+            let interrupt = stop_requested();
+            let periodic = checkpoint_interval > 0.0 && t >= next_checkpoint - tol;
+            if let Some(store) = store.as_deref_mut()
+                && (interrupt || periodic)
+            {
+                while next_checkpoint <= t + tol && checkpoint_interval > 0.0 {
+                    next_checkpoint += checkpoint_interval;
+                }
+                let probes_len = std::fs::metadata(&probes_path)
+                    .map(|m| m.len())
+                    .map_err(|source| {
+                        (
+                            SphError::Io {
+                                path: probes_path.display().to_string(),
+                                source,
+                            }
+                            .into(),
+                            progress_of(solver),
+                        )
+                    })?;
+                let restart = StandaloneRestart {
+                    fluid: solver.checkpoint(),
+                    next_probe,
+                    next_output,
+                    next_checkpoint,
+                    snapshot,
+                    impulse,
+                    impulse_t,
+                    ts: ts.clone(),
+                    drag: drag.clone(),
+                    lift: lift.clone(),
+                    probes_len,
+                    probes_last_t: probes.last_time(),
+                    fluid_pvd: fluid_pvd.entries().to_vec(),
+                    walls_pvd: walls_pvd.entries().to_vec(),
+                    wall_time_s: wall_before + start.elapsed().as_secs_f64(),
+                };
+                store
+                    .save(&restart)
+                    .map_err(|e| (StandaloneError::Restart(e), progress_of(solver)))?;
+            }
+            if interrupt {
                 interrupted = true;
                 break;
             }
@@ -323,8 +490,8 @@ fn run_inner(
             if opts.progress && last_progress.elapsed().as_secs_f64() > 2.0 {
                 last_progress = Instant::now();
                 let wall = start.elapsed().as_secs_f64();
-                let rate = solver.steps() as f64 / wall;
-                let sim_rate = solver.time() / wall;
+                let rate = (solver.steps() - steps_begin) as f64 / wall;
+                let sim_rate = (solver.time() - t_begin) / wall;
                 let eta = (end_time - solver.time()) / sim_rate.max(1e-12);
                 eprint!(
                     "\r{PARTICIPANT}: t = {:.4}/{end_time} s, {} steps, {:.0} steps/s, ETA {:.0} s   ",
@@ -349,15 +516,20 @@ fn run_inner(
     };
     let mut summary = Summary::new(&case.name, status);
     if interrupted {
+        let restart = if checkpointed {
+            "restart checkpoint written"
+        } else {
+            "no restart checkpoint (`fsi run` on the case writes them)"
+        };
         let text = format!(
-            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; a standalone \
-             run has no restart: the values are those of the probes up to then",
+            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; {restart}; \
+             the values are those of the probes up to then",
             solver.time()
         );
         say(log, opts, &text).map_err(|e| (e.into(), progress_of(&solver)))?;
         summary.error = Some(text);
     }
-    summary.wall_time_s = start.elapsed().as_secs_f64();
+    summary.wall_time_s = wall_before + start.elapsed().as_secs_f64();
     summary.sim_time_s = solver.time();
     summary.threads = threads;
     summary.fluid = Some(FluidSummary {

@@ -342,6 +342,11 @@ impl ProbeWriter {
         &self.columns
     }
 
+    /// Time of the last row written (or kept by [`ProbeWriter::resume`]) [s].
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_t
+    }
+
     fn line(&mut self, text: &str) -> Result<(), RunDirError> {
         let path = self.path.clone();
         self.out
