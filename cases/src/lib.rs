@@ -84,7 +84,7 @@
 //! end_time = 10.0                    # s
 //! output_interval = 0.1              # s, VTK snapshots
 //! probe_interval = 5e-4              # s, probes.csv (default 1e-3)
-//! checkpoint_interval = 1.0          # s, restart checkpoints of coupled runs (default 1; 0: none)
+//! checkpoint_interval = 1.0          # s, restart checkpoints of coupled and fluid-only runs (default 1; 0: none)
 //!
 //! [run.steady]                       # optional: stop once settled
 //! quantities = ["drag", "lift"]      # of "drag", "lift", "ux_A", "uy_A"

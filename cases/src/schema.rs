@@ -369,8 +369,9 @@ pub struct Run {
     pub probes: Vec<Probe>,
     /// `checkpoint_interval`, s of simulated time, default 1.0, >= 0 (0: no periodic
     /// checkpoints): a coupled run writes a restart checkpoint (`RUN/checkpoint/`) at the first
-    /// window end at or after every multiple of it; `fsi run --resume RUN` continues from the
-    /// last one. A run interrupted by SIGINT/SIGTERM writes one in any case.
+    /// window end at or after every multiple of it, a fluid-only `fsi run` at the first fluid
+    /// step at or after it; `fsi run --resume RUN` continues from the last one. A run
+    /// interrupted by SIGINT/SIGTERM writes one in any case.
     #[serde(default = "default_checkpoint_interval")]
     pub checkpoint_interval: f64,
     /// `[run.steady]`, default none: stop the run early once the monitored quantities have
