@@ -62,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // The mass factorisation of the initial acceleration is not part of the loop.
         let (asm0, lin0) = (
             integrator.workspace().assembly_timings(),
-            integrator.workspace().solver.timings(),
+            integrator.workspace().solver_timings(),
         );
         let start = Instant::now();
         let mut iterations = 0;
@@ -72,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let wall = start.elapsed().as_secs_f64();
         let ws = integrator.workspace();
-        let (asm, lin) = (ws.assembly_timings(), ws.solver.timings());
+        let (asm, lin) = (ws.assembly_timings(), ws.solver_timings());
         let (assembly, factorize, solve) = (
             asm.assembly - asm0.assembly,
             lin.factorize - lin0.factorize,

@@ -85,8 +85,10 @@ impl FemSolid<StVenantKirchhoff> {
 }
 
 impl<M: HyperelasticMaterial> FemSolid<M> {
-    /// Wraps an integrator.
-    pub fn from_integrator(integrator: GeneralizedAlpha<M>) -> Result<Self, FemError> {
+    /// Wraps an integrator, which from now on keeps the first Newton factorisation of a
+    /// window for its repetitions ([`GeneralizedAlpha::set_reuse_start_tangent`]).
+    pub fn from_integrator(mut integrator: GeneralizedAlpha<M>) -> Result<Self, FemError> {
+        integrator.set_reuse_start_tangent(true);
         let load = vec![0.0; integrator.model().n_full()];
         Ok(Self {
             integrator,

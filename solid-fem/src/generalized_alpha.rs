@@ -87,6 +87,9 @@ pub struct AdvanceReport {
     pub cutbacks: usize,
     /// `(t, step, iteration, reason)` of every Cholesky failure that fell back to LU.
     pub lu_fallbacks: Vec<(f64, usize, usize, String)>,
+    /// Steps whose first Newton iteration reused the previous start factorisation
+    /// ([`GeneralizedAlpha::set_reuse_start_tangent`]).
+    pub reused_start_tangents: usize,
 }
 
 impl AdvanceReport {
@@ -95,6 +98,7 @@ impl AdvanceReport {
         self.newton_iterations += other.newton_iterations;
         self.cutbacks += other.cutbacks;
         self.lu_fallbacks.extend(other.lu_fallbacks);
+        self.reused_start_tangents += other.reused_start_tangents;
     }
 }
 
@@ -108,6 +112,7 @@ pub struct GeneralizedAlpha<M: HyperelasticMaterial> {
     workspace: NewtonWorkspace,
     state: DynamicState,
     scratch: StepScratch,
+    reuse_start_tangent: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -120,6 +125,8 @@ struct StepScratch {
     mass_inertia: Vec<f64>,
     rhs_free: Vec<f64>,
     base_free: Vec<f64>,
+    /// `[Δt, u_n…]`: what the Jacobian at the predictor `u_n` depends on.
+    start_key: Vec<f64>,
 }
 
 impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
@@ -165,6 +172,7 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
             mass_inertia: vec![0.0; n_free],
             rhs_free: vec![0.0; n_free],
             base_free: vec![0.0; n_free],
+            start_key: Vec::with_capacity(n_full + 1),
         };
         let mut this = Self {
             model,
@@ -174,6 +182,7 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
             workspace,
             state,
             scratch,
+            reuse_start_tangent: false,
         };
         let load = this.model.body_load().to_vec();
         this.equilibrate_acceleration(&load)?;
@@ -240,6 +249,15 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         &self.workspace
     }
 
+    /// Keep the factorised Jacobian of a step's first Newton iteration and reuse it when the
+    /// next step starts from the same state with the same Δt (an implicit coupling repeats
+    /// each window from its start with new loads): the Jacobian `w_i/(β Δt²) M + K_T(u_n)` at
+    /// the predictor `u_n` does not depend on the load. Results are bitwise the same; off by
+    /// default (a run that never repeats a step would only pay for the key comparison).
+    pub fn set_reuse_start_tangent(&mut self, on: bool) {
+        self.reuse_start_tangent = on;
+    }
+
     /// Advances by `duration` \[s\] under the load `f_ext` (all dofs, held at this value over
     /// the interval), in equal sub-steps no longer than `TimeParams::dt`. A step whose Newton
     /// solve fails is replaced by two half steps, recursively up to
@@ -293,6 +311,7 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
                     steps: 1,
                     newton_iterations: newton.iterations,
                     cutbacks: 0,
+                    reused_start_tangents: usize::from(newton.reused_start_tangent),
                     lu_fallbacks: newton
                         .lu_fallbacks
                         .into_iter()
@@ -355,7 +374,17 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
                 base_free: &s.base_free,
             },
         };
-        let report = self.workspace.solve(&mut system, &mut s.x, &self.newton)?;
+        let key = if self.reuse_start_tangent {
+            s.start_key.clear();
+            s.start_key.push(dt);
+            s.start_key.extend_from_slice(&state.u);
+            Some(s.start_key.as_slice())
+        } else {
+            None
+        };
+        let report = self
+            .workspace
+            .solve_from(&mut system, &mut s.x, &self.newton, key)?;
         // Commit: u, a from the Newmark relation, v, t, loads, f_int(u_{n+1}).
         let state = &mut self.state;
         dofs.scatter(&s.x, &mut s.u_full);
@@ -372,7 +401,12 @@ impl<M: HyperelasticMaterial> GeneralizedAlpha<M> {
         state.u.copy_from_slice(&s.u_full);
         state.t += dt;
         state.f_ext.copy_from_slice(f_ext);
-        model.internal_force(&state.u, &mut state.f_int, None);
+        if report.converged_on_residual {
+            // the last evaluation was at u_{n+1}: its f_int is the one of the new state
+            state.f_int.copy_from_slice(&s.f_int);
+        } else {
+            model.internal_force(&state.u, &mut state.f_int, None);
+        }
         Ok(report)
     }
 }

@@ -10,6 +10,14 @@
 //!
 //! The first iterate may overshoot (the residual can grow by 10³ before collapsing), so there is
 //! no "residual must decrease" guard.
+//!
+//! Repeated solves from the same start ([`NewtonWorkspace::solve_from`]): an implicit coupling
+//! repeats every time step of a window from the same state with other loads, and the Jacobian
+//! at the start iterate depends only on that state, not on the load. The caller names what the
+//! first Jacobian is a function of (a key: the step size and the start displacement); when
+//! the key is bitwise the one of the previous solve, the first iteration evaluates the residual
+//! only and reuses that factorisation, kept in a second solver. Every number is the same as
+//! with a fresh factorisation of the same matrix.
 
 use std::time::{Duration, Instant};
 
@@ -37,6 +45,12 @@ pub struct NewtonReport {
     pub residual_history: Vec<f64>,
     /// Reasons of the Cholesky failures that fell back to LU, by iteration.
     pub lu_fallbacks: Vec<(usize, String)>,
+    /// The solve ended on the residual test: the system's last evaluation was at the
+    /// returned `x` (its internal force is that of the solution).
+    pub converged_on_residual: bool,
+    /// The first iteration reused the factorisation of the previous solve's first Jacobian
+    /// ([`NewtonWorkspace::solve_from`]).
+    pub reused_start_tangent: bool,
 }
 
 /// Why Newton stopped without converging.
@@ -87,6 +101,16 @@ pub struct NewtonWorkspace {
     residual: Vec<f64>,
     delta: Vec<f64>,
     timings: AssemblyTimings,
+    variant: CholeskyVariant,
+    start: Option<StartTangent>,
+}
+
+/// The factorised first Jacobian of the last keyed solve, and its key.
+#[derive(Debug)]
+struct StartTangent {
+    solver: TangentSolver,
+    key: Vec<u64>,
+    valid: bool,
 }
 
 impl NewtonWorkspace {
@@ -108,7 +132,23 @@ impl NewtonWorkspace {
             residual: vec![0.0; n],
             delta: vec![0.0; n],
             timings: AssemblyTimings::default(),
+            variant,
+            start: None,
         })
+    }
+
+    /// Factorisation timings of both solvers (the iteration one and, for keyed solves, the
+    /// start one).
+    pub fn solver_timings(&self) -> crate::linear_solver::SolverTimings {
+        let mut t = self.solver.timings();
+        if let Some(s) = &self.start {
+            let u = s.solver.timings();
+            t.factorize += u.factorize;
+            t.solve += u.solve;
+            t.factorizations += u.factorizations;
+            t.lu_fallbacks += u.lu_fallbacks;
+        }
+        t
     }
 
     /// Cumulated assembly time.
@@ -124,11 +164,53 @@ impl NewtonWorkspace {
         x: &mut [f64],
         params: &NewtonParams,
     ) -> Result<NewtonReport, NewtonFailure> {
+        self.solve_from(system, x, params, None)
+    }
+
+    /// [`Self::solve`]; with `start_key`, the caller's guarantee that the Jacobian at the
+    /// initial `x` is a function of these values alone: if they are bitwise those of the
+    /// previous keyed solve, its factorisation is reused for the first iteration.
+    pub fn solve_from<S: NewtonSystem>(
+        &mut self,
+        system: &mut S,
+        x: &mut [f64],
+        params: &NewtonParams,
+        start_key: Option<&[f64]>,
+    ) -> Result<NewtonReport, NewtonFailure> {
         let mut report = NewtonReport::default();
         let length = system.length_scale();
+        if let Some(key) = start_key
+            && self.start.is_none()
+        {
+            let solver = TangentSolver::with_variant(self.jacobian.symbolic(), self.variant)
+                .map_err(|source| NewtonFailure::Singular {
+                    residual_history: Vec::new(),
+                    source,
+                })?;
+            self.start = Some(StartTangent {
+                solver,
+                key: Vec::with_capacity(key.len()),
+                valid: false,
+            });
+        }
+        let reuse = match (start_key, self.start.as_ref()) {
+            (Some(key), Some(st)) => {
+                st.valid
+                    && st.key.len() == key.len()
+                    && st.key.iter().zip(key).all(|(a, b)| *a == b.to_bits())
+            }
+            _ => false,
+        };
         loop {
+            let first = report.iterations == 0;
+            let keyed = first && start_key.is_some();
             let start = Instant::now();
-            let scale = system.evaluate(x, &mut self.residual, Some(self.jacobian.val_mut()));
+            let jacobian = if keyed && reuse {
+                None
+            } else {
+                Some(self.jacobian.val_mut())
+            };
+            let scale = system.evaluate(x, &mut self.residual, jacobian);
             self.timings.assembly += start.elapsed();
             self.timings.evaluations += 1;
             let norm = norm2(&self.residual);
@@ -140,6 +222,7 @@ impl NewtonWorkspace {
                 });
             }
             if report.iterations > 0 && norm <= params.rtol * scale {
+                report.converged_on_residual = true;
                 return Ok(report);
             }
             if report.iterations >= params.max_iter {
@@ -147,17 +230,40 @@ impl NewtonWorkspace {
                     residual_history: report.residual_history,
                 });
             }
-            let factor = self.solver.factorize(self.jacobian.as_ref());
-            let solved = factor.and_then(|kind| {
-                if let Factorization::LuFallback(reason) = kind {
-                    report.lu_fallbacks.push((report.iterations + 1, reason));
+            self.delta
+                .iter_mut()
+                .zip(&self.residual)
+                .for_each(|(d, r)| *d = -r);
+            let solved = match (keyed, self.start.as_mut()) {
+                (true, Some(st)) if reuse => {
+                    report.reused_start_tangent = true;
+                    st.solver.solve_in_place(&mut self.delta)
                 }
-                self.delta
-                    .iter_mut()
-                    .zip(&self.residual)
-                    .for_each(|(d, r)| *d = -r);
-                self.solver.solve_in_place(&mut self.delta)
-            });
+                (true, Some(st)) => {
+                    // a new start: factorise into the start solver and remember the key
+                    st.valid = false;
+                    let factor = st.solver.factorize(self.jacobian.as_ref());
+                    factor.and_then(|kind| {
+                        if let Factorization::LuFallback(reason) = kind {
+                            report.lu_fallbacks.push((report.iterations + 1, reason));
+                        }
+                        st.key.clear();
+                        st.key
+                            .extend(start_key.unwrap_or_default().iter().map(|v| v.to_bits()));
+                        st.valid = true;
+                        st.solver.solve_in_place(&mut self.delta)
+                    })
+                }
+                _ => {
+                    let factor = self.solver.factorize(self.jacobian.as_ref());
+                    factor.and_then(|kind| {
+                        if let Factorization::LuFallback(reason) = kind {
+                            report.lu_fallbacks.push((report.iterations + 1, reason));
+                        }
+                        self.solver.solve_in_place(&mut self.delta)
+                    })
+                }
+            };
             if let Err(source) = solved {
                 return Err(NewtonFailure::Singular {
                     residual_history: report.residual_history,
@@ -248,6 +354,40 @@ mod tests {
             .unwrap();
         assert_eq!(report.iterations, 1);
         assert!(x.iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn a_keyed_solve_from_the_same_start_reuses_the_factorisation_bit_for_bit() {
+        // The Jacobian at x0 = 0.5 is k + 3 c x0², whatever b: the key is x0.
+        let solve = |ws: &mut NewtonWorkspace, b: Vec<f64>, key: Option<&[f64]>| {
+            let mut sys = Cubic { k: 1.0, c: 1.0, b };
+            let mut x = vec![0.5; 3];
+            let r = ws
+                .solve_from(&mut sys, &mut x, &NewtonParams::default(), key)
+                .unwrap();
+            (x, r)
+        };
+        let mut keyed = NewtonWorkspace::new(diagonal(3)).unwrap();
+        let mut plain = NewtonWorkspace::new(diagonal(3)).unwrap();
+        let key = [0.5];
+        for (i, b) in [
+            vec![2.0, 10.0, -3.0],
+            vec![1.0, 4.0, 0.2],
+            vec![3.0, -1.0, 2.0],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (xk, rk) = solve(&mut keyed, b.clone(), Some(&key));
+            let (xp, rp) = solve(&mut plain, b, None);
+            assert_eq!(rk.reused_start_tangent, i > 0);
+            assert!(!rp.reused_start_tangent);
+            assert_eq!(xk, xp);
+            assert_eq!(rk.residual_history, rp.residual_history);
+        }
+        // another start: factorised anew
+        let (_, r) = solve(&mut keyed, vec![1.0; 3], Some(&[0.25]));
+        assert!(!r.reused_start_tangent);
     }
 
     #[test]

@@ -353,7 +353,7 @@ fn run_dynamic(
             }
         }
     }
-    let timings = integrator.workspace().solver.timings();
+    let timings = integrator.workspace().solver_timings();
     let assembly = integrator.workspace().assembly_timings();
     let mesh = integrator.model().mesh();
     finish_summary(

@@ -316,3 +316,42 @@ fn a_tolerance_below_the_round_off_floor_still_converges() {
     let (a, b) = (model.point_a(&sol.u), model.point_a(&reference.u));
     assert!((a[1] - b[1]).abs() < 1e-9 * b[1].abs());
 }
+
+/// A coupling repeats each window from its start with new loads; the coupled plate keeps the
+/// factorised Jacobian of the window's first Newton iteration for those repetitions. The
+/// states are bitwise those of an integrator that refactorises every time.
+#[test]
+fn reusing_the_start_factorisation_in_repeated_windows_changes_no_bit() {
+    let params = small(FemParams::csm3());
+    let mut coupled = FemSolid::new(&params).unwrap();
+    let points = [[0.6, 0.2], [0.45, 0.21], [0.3, 0.19]];
+    coupled.setup(&points).unwrap();
+    let model = PlateModel::new(&params).unwrap();
+    let mut plain = GeneralizedAlpha::new(model, params.time, params.newton).unwrap();
+    let window = params.time.dt; // one step per window
+    let mut reused = 0;
+    for w in 0..6 {
+        let start_coupled = coupled.checkpoint();
+        let start_plain = plain.state().clone();
+        for k in 0..3 {
+            if k > 0 {
+                coupled.restore(&start_coupled);
+                plain.set_state(&start_plain);
+            }
+            let forces: Vec<[f64; 2]> = (0..points.len())
+                .map(|p| [20.0 * (w + k + p) as f64, -60.0 + 15.0 * (k * p + w) as f64])
+                .collect();
+            coupled.advance(window, &forces).unwrap();
+            plain.advance(window, coupled.nodal_load()).unwrap();
+            reused += coupled.last_report().reused_start_tangents;
+            assert_eq!(
+                coupled.checkpoint(),
+                *plain.state(),
+                "window {w}, sub-iteration {k}"
+            );
+        }
+    }
+    // the second and third sub-iteration of every window reused the first's factorisation
+    assert_eq!(reused, 6 * 2);
+    assert!(coupled.checkpoint().u.iter().any(|&u| u != 0.0));
+}
