@@ -79,6 +79,13 @@ fn peer_process() {
         }
         _ => {
             let part = IpcParticipant::from_env(name, settings).unwrap();
+            if mode == "term-early" {
+                // SIGTERM before the first wait (as when a Setup is already waiting)
+                // SAFETY: raise() sends a signal to this thread; no memory is touched.
+                unsafe {
+                    libc::raise(libc::SIGTERM);
+                }
+            }
             let mut server = ParticipantServer::new(part, hash);
             let end = server.serve(|cmd, input, output| {
                 match *cmd {
@@ -459,6 +466,26 @@ fn two_runs_at_once_do_not_interfere() {
         link.call("solid", &Cmd::Finish, &[], &mut out).unwrap();
         assert!(c.lock().unwrap().wait().unwrap().success());
     }
+}
+
+#[test]
+fn sigterm_before_the_first_wait_still_ends_a_participant_cleanly() {
+    let run = RunId::generate();
+    let _coupler = IpcCoupler::new(&run, &["solid"], settings()).unwrap();
+    let mut child = spawn_peer(&run, "solid", 2, "term-early", 0.0);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "participant did not end"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // handled (serve() saw the termination request: exit 4), not killed by the signal
+    assert_eq!(status.code(), Some(4), "{status}");
 }
 
 #[test]

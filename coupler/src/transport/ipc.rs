@@ -26,7 +26,8 @@
 //! run; [`cleanup_stale_runs`] removes them (iceoryx2's dead-node cleanup, prefix by prefix).
 //!
 //! Signals: with [`IpcSettings::handle_termination_signals`] (default) iceoryx2 installs
-//! SIGINT/SIGTERM handlers at the first wait and a wait then returns
+//! SIGINT/SIGTERM handlers (a participant at its creation, before it can receive a request)
+//! and a wait then returns
 //! [`TransportError::TerminationRequested`], so a participant can flush its outputs and exit,
 //! and the coupler can shut the run down. Without it, the signals keep their default action.
 //!
@@ -701,6 +702,14 @@ impl IpcParticipant {
         check_participant_name(name)?;
         let config = run_config(&run.prefix(), &settings)?;
         let node = create_node(name, &config, &settings)?;
+        if settings.handle_termination_signals {
+            // iceoryx2 installs its SIGINT/SIGTERM handlers at the first termination check.
+            // Make that check now, before the server exists: otherwise a participant that
+            // finds its Setup already waiting (a loaded machine) answers it without a wait, and
+            // a SIGTERM then has the default action (no flushed outputs).
+            node.wait(Duration::ZERO)
+                .map_err(|_| TransportError::TerminationRequested)?;
+        }
         let (rr, to_participant, to_coupler) = open_services(&node, name)?;
         let listener = to_participant
             .listener_builder()
