@@ -374,9 +374,14 @@ fn single(
                 out.display()
             )
         } else {
+            let why = if participants.contains(&Participant::FluidSph) {
+                "no restart checkpoint was written"
+            } else {
+                "solid-only runs write no restart checkpoint"
+            };
             format!(
-                "interrupted by a signal at t = {sim_time_s} s; solid-only runs write no \
-                 restart checkpoint: run the case again (what was written stays in {})",
+                "interrupted by a signal at t = {sim_time_s} s; {why}: run the case again (what \
+                 was written stays in {})",
                 out.display()
             )
         };
