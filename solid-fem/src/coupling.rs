@@ -103,6 +103,12 @@ impl<M: HyperelasticMaterial> FemSolid<M> {
         &self.integrator
     }
 
+    /// Turns the reuse of a window's start factorisation off (or on again), for benchmarks:
+    /// the results are the same either way.
+    pub fn set_reuse_start_tangent(&mut self, on: bool) {
+        self.integrator.set_reuse_start_tangent(on);
+    }
+
     /// The interface operator, once set up.
     pub fn interface(&self) -> Option<&InterfaceOperator> {
         self.interface.as_ref()
