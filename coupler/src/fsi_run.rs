@@ -590,10 +590,7 @@ fn couple(
         if stopped.is_some() || w + 1 == n_windows {
             break;
         }
-        interrupted = opts
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst));
+        interrupted = fsi_reference::signals::is_raised(opts.stop.as_ref());
         let periodic = checkpoint_every > 0 && (w + 1) % checkpoint_every == 0;
         if interrupted || periodic {
             st.next_window = w + 1;

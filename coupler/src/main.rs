@@ -358,10 +358,11 @@ fn single(
         // The participant, on SIGTERM, ends after its current step and writes an `interrupted`
         // summary with what it measured; if it could not (killed after the grace time), say at
         // least how far the probes got.
-        let written = std::fs::read_to_string(run_dir.file("summary.json"))
+        let summary_path = run_dir.file("summary.json");
+        let written = std::fs::read_to_string(&summary_path)
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .is_some_and(|v| v.get("status").and_then(|s| s.as_str()) == Some("interrupted"));
+            .filter(|v| v.get("status").and_then(|s| s.as_str()) == Some("interrupted"));
         let sim_time_s = std::fs::read_to_string(run_dir.file("probes.csv"))
             .ok()
             .and_then(|t| fsi_reference::Probes::parse(&t).ok())
@@ -385,18 +386,12 @@ fn single(
                 out.display()
             )
         };
-        if written {
+        if let Some(mut v) = written {
             // the participant's summary, with the command that continues the run
-            let path = run_dir.file("summary.json");
-            if let Some(mut v) = std::fs::read_to_string(&path)
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            {
-                v["error"] = serde_json::Value::String(message.clone());
-                let text = serde_json::to_string_pretty(&v).unwrap_or_default();
-                fsi_reference::rundir::write_atomic(&path, text.as_bytes())
-                    .with_context(|| format!("cannot update {}", path.display()))?;
-            }
+            v["error"] = serde_json::Value::String(message.clone());
+            let text = serde_json::to_string_pretty(&v).unwrap_or_default();
+            fsi_reference::rundir::write_atomic(&summary_path, text.as_bytes())
+                .with_context(|| format!("cannot update {}", summary_path.display()))?;
         } else {
             let mut summary =
                 fsi_reference::Summary::new(&case.name, fsi_reference::RunStatus::Interrupted);

@@ -50,7 +50,7 @@ use fsi_reference::{
 };
 use serde_json::json;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Name this participant writes under in `log.txt`.
@@ -366,7 +366,6 @@ fn run_inner(
         }
     }
     let mut stopped = None;
-    let stop_requested = || opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
     let mut interrupted = false;
     let checkpointed = store.is_some();
     let progress_of = |s: &FluidSolver| -> Progress {
@@ -432,7 +431,7 @@ fn run_inner(
             if t >= end_time - tol || stopped.is_some() {
                 break;
             }
-            let interrupt = stop_requested();
+            let interrupt = fsi_reference::signals::is_raised(opts.stop.as_ref());
             let periodic = checkpoint_interval > 0.0 && t >= next_checkpoint - tol;
             if let Some(store) = store.as_deref_mut()
                 && (interrupt || periodic)
@@ -521,11 +520,7 @@ fn run_inner(
         } else {
             "no restart checkpoint (`fsi run` on the case writes them)"
         };
-        let text = format!(
-            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; {restart}; \
-             the values are those of the probes up to then",
-            solver.time()
-        );
+        let text = fsi_reference::signals::interrupted_message(solver.time(), end_time, restart);
         say(log, opts, &text).map_err(|e| (e.into(), progress_of(&solver)))?;
         summary.error = Some(text);
     }

@@ -15,11 +15,11 @@
 //! SIGHUP (the terminal closed) is handled the same way, unless it was ignored when `fsi`
 //! started (`nohup fsi run …`): then it stays ignored, as nohup intends.
 //!
-//! The participants run in process groups of their own ([`crate::launch`]), so the
+//! The participants run in process groups of their own (`fsi_coupler::launch`), so the
 //! terminal's Ctrl-C reaches only `fsi`, which then stops them in order.
 
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 
@@ -40,6 +40,20 @@ pub fn stop_flag() -> std::io::Result<Arc<AtomicBool>> {
         signal_hook::flag::register(sig, Arc::clone(&flag))?;
     }
     Ok(flag)
+}
+
+/// Whether the optional stop flag has been raised.
+pub fn is_raised(flag: Option<&Arc<AtomicBool>>) -> bool {
+    flag.is_some_and(|f| f.load(Ordering::SeqCst))
+}
+
+/// The `error` text of a standalone run that stopped on the flag at `t` \[s\]: the time, the
+/// end time, and `restart` (what became of a restart checkpoint).
+pub fn interrupted_message(t: f64, end_time: f64, restart: &str) -> String {
+    format!(
+        "interrupted by a signal at t = {t} s of run.end_time = {end_time} s; {restart}; the \
+         values are those of the probes up to then"
+    )
 }
 
 /// Whether the disposition of `sig` is "ignore" (set by `nohup` for SIGHUP, inherited across

@@ -195,17 +195,14 @@ impl NewtonWorkspace {
         }
         let reuse = match (start_key, self.start.as_ref()) {
             (Some(key), Some(st)) => {
-                st.valid
-                    && st.key.len() == key.len()
-                    && st.key.iter().zip(key).all(|(a, b)| *a == b.to_bits())
+                st.valid && st.key.iter().copied().eq(key.iter().map(|v| v.to_bits()))
             }
             _ => false,
         };
         loop {
             let first = report.iterations == 0;
-            let keyed = first && start_key.is_some();
             let start = Instant::now();
-            let jacobian = if keyed && reuse {
+            let jacobian = if first && reuse {
                 None
             } else {
                 Some(self.jacobian.val_mut())
@@ -234,35 +231,41 @@ impl NewtonWorkspace {
                 .iter_mut()
                 .zip(&self.residual)
                 .for_each(|(d, r)| *d = -r);
-            let solved = match (keyed, self.start.as_mut()) {
-                (true, Some(st)) if reuse => {
+            let keyed_start = if first {
+                start_key.zip(self.start.as_mut())
+            } else {
+                None
+            };
+            let iteration = report.iterations + 1;
+            let fallbacks = &mut report.lu_fallbacks;
+            let solved = match keyed_start {
+                Some((_, st)) if reuse => {
                     report.reused_start_tangent = true;
                     st.solver.solve_in_place(&mut self.delta)
                 }
-                (true, Some(st)) => {
+                Some((key, st)) => {
                     // a new start: factorise into the start solver and remember the key
                     st.valid = false;
-                    let factor = st.solver.factorize(self.jacobian.as_ref());
-                    factor.and_then(|kind| {
-                        if let Factorization::LuFallback(reason) = kind {
-                            report.lu_fallbacks.push((report.iterations + 1, reason));
-                        }
+                    factorize_and_solve(
+                        &mut st.solver,
+                        &self.jacobian,
+                        &mut self.delta,
+                        iteration,
+                        fallbacks,
+                    )
+                    .map(|()| {
                         st.key.clear();
-                        st.key
-                            .extend(start_key.unwrap_or_default().iter().map(|v| v.to_bits()));
+                        st.key.extend(key.iter().map(|v| v.to_bits()));
                         st.valid = true;
-                        st.solver.solve_in_place(&mut self.delta)
                     })
                 }
-                _ => {
-                    let factor = self.solver.factorize(self.jacobian.as_ref());
-                    factor.and_then(|kind| {
-                        if let Factorization::LuFallback(reason) = kind {
-                            report.lu_fallbacks.push((report.iterations + 1, reason));
-                        }
-                        self.solver.solve_in_place(&mut self.delta)
-                    })
-                }
+                None => factorize_and_solve(
+                    &mut self.solver,
+                    &self.jacobian,
+                    &mut self.delta,
+                    iteration,
+                    fallbacks,
+                ),
             };
             if let Err(source) = solved {
                 return Err(NewtonFailure::Singular {
@@ -278,6 +281,21 @@ impl NewtonWorkspace {
             }
         }
     }
+}
+
+/// Factorises `jacobian` into `solver` (a Cholesky failure that fell back to LU is recorded
+/// under `iteration`) and solves `solver · d = delta` in place.
+fn factorize_and_solve(
+    solver: &mut TangentSolver,
+    jacobian: &SparseColMat<usize, f64>,
+    delta: &mut [f64],
+    iteration: usize,
+    lu_fallbacks: &mut Vec<(usize, String)>,
+) -> Result<(), LinearSolverError> {
+    if let Factorization::LuFallback(reason) = solver.factorize(jacobian.as_ref())? {
+        lu_fallbacks.push((iteration, reason));
+    }
+    solver.solve_in_place(delta)
 }
 
 /// `‖v‖₂`.

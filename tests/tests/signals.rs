@@ -272,8 +272,11 @@ fn ctrl_c_stops_a_single_participant_run() {
     }
 }
 
-fn fluid_args(out: &Path) -> Vec<String> {
-    [
+/// `fsi run` of CFD2 to 0.2 s at one thread into `out`, checkpoints every 0.05 s, started as
+/// [`start`] does.
+fn start_fluid(out: &Path) -> Child {
+    let out = out.to_str().unwrap();
+    start(&[
         "run",
         "cases/cfd2.toml",
         "--threads",
@@ -287,26 +290,51 @@ fn fluid_args(out: &Path) -> Vec<String> {
         "--set",
         "run.output_interval=0.1",
         "--out",
-        out.to_str().unwrap(),
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
+        out,
+    ])
+}
+
+/// `fsi run --resume out` completes, and the run directory then holds what the uninterrupted
+/// run `reference` wrote, byte for byte.
+fn resume_matches(reference: &Path, out: &Path, how: &str) {
+    let o = run_fsi(
+        &["run", "--resume", out.to_str().unwrap(), "--threads", "1"],
+        LIMIT,
+    );
+    assert!(o.status.success(), "{how}: {}", text(&o));
+    assert!(text(&o).contains("resuming"), "{how}: {}", text(&o));
+    let s = read_summary(out);
+    assert_eq!(s["status"], "ok", "{how}: {s}");
+    assert_eq!(
+        s["fluid"]["steps"],
+        read_summary(reference)["fluid"]["steps"],
+        "{how}: {s}"
+    );
+    for f in [
+        "probes.csv",
+        "vtk/fluid.pvd",
+        "vtk/walls.pvd",
+        "vtk/fluid_000001.vtp",
+    ] {
+        let a = std::fs::read(reference.join(f)).unwrap();
+        let b = std::fs::read(out.join(f)).unwrap();
+        assert!(
+            a == b,
+            "{f}: {how} + resumed differs from the uninterrupted run"
+        );
+    }
 }
 
 #[test]
-fn ctrl_c_stops_a_fluid_only_run_with_a_checkpoint_and_the_resumed_run_matches() {
-    let dir = scratch_dir("sigint-fluid");
+fn a_fluid_only_run_stopped_by_ctrl_c_or_killed_resumes_to_the_uninterrupted_result() {
+    let dir = scratch_dir("resume-fluid");
     let reference = dir.join("reference");
-    let args = fluid_args(&reference);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = run_fsi(&args, LIMIT);
-    assert!(o.status.success(), "{}", text(&o));
+    let (code, said) = wait_exit(start_fluid(&reference), LIMIT);
+    assert_eq!(code, Some(0), "{said}");
 
+    // Ctrl-C: the fluid writes a checkpoint where it stops, and an interrupted summary
     let out = dir.join("interrupted");
-    let args = fluid_args(&out);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let mut child = start(&args);
+    let mut child = start_fluid(&out);
     wait_for_rows(&mut child, &out.join("probes.csv"), 12);
     signal(&format!("-{}", child.id()), "-INT");
     let (code, said) = wait_exit(child, Duration::from_secs(30));
@@ -325,32 +353,24 @@ fn ctrl_c_stops_a_fluid_only_run_with_a_checkpoint_and_the_resumed_run_matches()
     let t_stop = s["sim_time_s"].as_f64().unwrap();
     assert!(t_stop > 0.0 && t_stop < 0.2, "{s}");
     assert!(out.join("checkpoint/fluid-sph.bin").exists());
+    resume_matches(&reference, &out, "interrupted");
 
-    let o = run_fsi(
-        &["run", "--resume", out.to_str().unwrap(), "--threads", "1"],
-        LIMIT,
-    );
-    assert!(o.status.success(), "{}", text(&o));
-    let s = read_summary(&out);
-    assert_eq!(s["status"], "ok", "{s}");
-    assert!(
-        (s["sim_time_s"].as_f64().unwrap() - 0.2).abs() < 1e-9,
-        "{s}"
-    );
-    assert_eq!(
-        s["fluid"]["steps"],
-        read_summary(&reference)["fluid"]["steps"],
-        "{s}"
-    );
-    // bit for bit: the interrupted + resumed run wrote the same rows as the uninterrupted one
-    for f in ["probes.csv", "vtk/fluid.pvd", "vtk/fluid_000001.vtp"] {
-        let a = std::fs::read(reference.join(f)).unwrap();
-        let b = std::fs::read(out.join(f)).unwrap();
-        assert!(
-            a == b,
-            "{f}: interrupted + resumed differs from the uninterrupted run"
-        );
+    // kill -9 after the first periodic checkpoint (t = 0.05 s), with rows after it
+    let out = dir.join("killed");
+    let mut child = start_fluid(&out);
+    wait_for_rows(&mut child, &out.join("probes.csv"), 35);
+    assert!(out.join("checkpoint/fluid-sph.bin").exists());
+    for (pid, _) in processes_mentioning(out.to_str().unwrap()) {
+        let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
     }
+    let _ = child.wait();
+    assert!(
+        !out.join("summary.json").exists(),
+        "a killed run writes no summary"
+    );
+    resume_matches(&reference, &out, "killed");
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(log.contains("resume cfd2 at t = 0.05"), "{log}");
 }
 
 #[test]
@@ -377,54 +397,4 @@ fn resuming_a_run_without_a_checkpoint_is_refused_with_the_file_named() {
     assert!(!o.status.success());
     let said = text(&o);
     assert!(said.contains("checkpoint/fluid-sph.bin"), "{said}");
-}
-
-#[test]
-fn a_fluid_only_run_killed_after_a_periodic_checkpoint_resumes_to_the_same_result() {
-    let dir = scratch_dir("kill-fluid");
-    let reference = dir.join("reference");
-    let args = fluid_args(&reference);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = run_fsi(&args, LIMIT);
-    assert!(o.status.success(), "{}", text(&o));
-
-    let out = dir.join("killed");
-    let args = fluid_args(&out);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let mut child = start(&args);
-    // past the first periodic checkpoint (t = 0.05 s), with rows after it
-    wait_for_rows(&mut child, &out.join("probes.csv"), 35);
-    assert!(out.join("checkpoint/fluid-sph.bin").exists());
-    for (pid, _) in processes_mentioning(out.to_str().unwrap()) {
-        let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
-    }
-    let _ = child.wait();
-    assert_eq!(
-        read_summary_status(&out),
-        None,
-        "a killed run writes no summary"
-    );
-
-    let o = run_fsi(
-        &["run", "--resume", out.to_str().unwrap(), "--threads", "1"],
-        LIMIT,
-    );
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("resuming"), "{}", text(&o));
-    for f in ["probes.csv", "vtk/fluid.pvd", "vtk/walls.pvd"] {
-        let a = std::fs::read(reference.join(f)).unwrap();
-        let b = std::fs::read(out.join(f)).unwrap();
-        assert!(
-            a == b,
-            "{f}: killed + resumed differs from the uninterrupted run"
-        );
-    }
-    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
-    assert!(log.contains("resume cfd2 at t = 0.05"), "{log}");
-}
-
-fn read_summary_status(run_dir: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(run_dir.join("summary.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["status"].as_str().map(str::to_owned)
 }

@@ -264,11 +264,7 @@ fn run_dynamic(
     let mut k = 0u64;
     let mut interrupted = false;
     while state.t < end_time - tolerance {
-        if options
-            .stop
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
-        {
+        if fsi_reference::signals::is_raised(options.stop.as_ref()) {
             interrupted = true;
             break;
         }
@@ -314,10 +310,10 @@ fn run_dynamic(
         },
     );
     if interrupted {
-        let text = format!(
-            "interrupted by a signal at t = {} s of run.end_time = {end_time} s; a standalone \
-             run has no restart: the values are those of the probes up to then",
-            state.t
+        let text = fsi_reference::signals::interrupted_message(
+            state.t,
+            end_time,
+            "a standalone run has no restart",
         );
         say(log, options, &text)?;
         summary.error = Some(text);
