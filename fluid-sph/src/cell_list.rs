@@ -220,8 +220,10 @@ pub struct CellList {
     counts: Vec<u32>,
 }
 
-/// Below this many particles [`CellList::sort`] runs on one thread.
-const PARALLEL_SORT_MIN: usize = 32_768;
+/// Below this many particles [`CellList::sort`] runs on one thread. From here on the prefix
+/// sum over (cell, chunk) is short beside the histograms (10k particles in 1 600 cells at
+/// D/10): at 10k the sort pass at two threads went from 177 to 141 µs (session 12).
+const PARALLEL_SORT_MIN: usize = 4_096;
 
 /// A raw pointer to the `order` array that the chunks of the parallel scatter share.
 #[derive(Clone, Copy)]
@@ -257,18 +259,24 @@ impl CellList {
     /// removes the particle). Fills `order` with `order[new] = old` and updates `cell_start`.
     /// O(N + cells).
     ///
-    /// The particles are cut into contiguous chunks, one per rayon thread from 32 768 particles
+    /// The particles are cut into contiguous chunks, one per rayon thread from 4 096 particles
     /// on (one chunk below): each chunk counts its own histogram, an exclusive prefix sum over
     /// (cell, chunk) in that order gives every chunk its write cursor in every cell, and the
     /// chunks scatter in parallel. A stable sort has one result, so `order` is the same for any
     /// chunk count (deterministic across thread counts).
     pub fn sort(&mut self, cells: &[u32], order: &mut Vec<u32>) {
-        let chunks = if cells.len() >= PARALLEL_SORT_MIN {
+        let chunks = if Self::sort_is_parallel(cells.len()) {
             rayon::current_num_threads()
         } else {
             1
         };
         self.sort_in_chunks(cells, order, chunks);
+    }
+
+    /// Whether [`CellList::sort`] of this many particles runs parallel loops (from
+    /// 4 096 on; below, one chunk on the calling thread).
+    pub fn sort_is_parallel(particles: usize) -> bool {
+        particles >= PARALLEL_SORT_MIN
     }
 
     /// [`CellList::sort`] with the particles cut into (at most) `chunks` chunks.
@@ -576,7 +584,7 @@ mod tests {
         let mut order = vec![7; 3];
         cl.sort_in_chunks(&[], &mut order, 2);
         assert!(order.is_empty() && cl.cell_start.iter().all(|&s| s == 0));
-        // through the public entry point on a 2-thread pool (≥ 32 768 particles: chunked)
+        // through the public entry point on a 2-thread pool (≥ 4 096 particles: chunked)
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()

@@ -97,7 +97,13 @@ pub struct View<'a, K: Kernel> {
     pub wall_vol: &'a [f64],
 }
 
-const MIN_LEN: usize = 256;
+/// Particles per rayon task in the pair passes: from `MIN_LEN` to `MAX_LEN`, 15–60 µs of work
+/// at one thread. Rayon splits a range further only when a part of it is stolen, so without the
+/// upper bound a worker could be left in the last quarter of the range while the other one
+/// idles (at 10k particles about 4 × 2 500 particles, a few hundred µs); with it, the two
+/// finish within one task of each other.
+const MIN_LEN: usize = 64;
+const MAX_LEN: usize = 256;
 
 /// One neighbour's terms of the renormalised density gradient, with d = r_ij and
 /// w = V_j g_ij: M −= d ⊗ d w (r_ji ⊗ ∇W V = −d ⊗ (g d) V) and b += (ρ_j − ρ_i) w d.
@@ -125,6 +131,7 @@ impl<K: Kernel> View<'_, K> {
         let c = self.c;
         acc.par_iter_mut()
             .with_min_len(MIN_LEN)
+            .with_max_len(MAX_LEN)
             .enumerate()
             .for_each(|(i, a)| {
                 if self.kind[i] != ParticleKind::Fluid {
@@ -212,7 +219,8 @@ impl<K: Kernel> View<'_, K> {
     pub fn wall_forces(&self, tracked: &[bool], out: &mut [[f64; 2]]) {
         let support2 = self.kernel.support_radius().powi(2);
         out.par_iter_mut()
-            .with_min_len(64)
+            .with_min_len(16)
+            .with_max_len(64)
             .enumerate()
             .for_each(|(k, o)| {
                 *o = [0.0; 2];
@@ -244,6 +252,7 @@ impl<K: Kernel> View<'_, K> {
         let c = self.c;
         out.par_iter_mut()
             .with_min_len(MIN_LEN)
+            .with_max_len(MAX_LEN)
             .enumerate()
             .for_each(|(i, o)| {
                 let xi = self.pos[i];
@@ -337,6 +346,7 @@ impl<K: Kernel> View<'_, K> {
             .zip(norms.par_iter_mut())
             .zip(wall_normal.par_iter_mut())
             .with_min_len(MIN_LEN)
+            .with_max_len(MAX_LEN)
             .enumerate()
             .for_each(|(i, (((d_out, s_out), n_out), wn_out))| {
                 *wn_out = [0.0; 2];

@@ -12,6 +12,7 @@
 //!
 //! Every numerical knob is in [`params::FluidParams`].
 
+pub mod awake_workers;
 pub mod bench;
 pub mod cell_list;
 pub mod checkpoint_io;

@@ -12,6 +12,7 @@
 //!    ρ^{n+1} = ρ^{n+½} + ½Δt Dρ; particle shifting.
 
 use crate::SphError;
+use crate::awake_workers::serial_with_workers_awake;
 use crate::cell_list::{CellList, DROP, Grid, permute};
 use crate::delta_plus_sph::{Coefficients, View};
 use crate::geometry::BodyMotion;
@@ -150,10 +151,14 @@ pub struct PassTimes {
     pub steps: u64,
 }
 
-/// Least particles per rayon task in the per-particle passes: small enough that a worker woken
-/// late still finds work to take (waking a sleeping worker costs tens of µs on a VM), large
-/// enough that splitting costs nothing measurable.
-const PARTICLE_MIN_LEN: usize = 1024;
+/// Particles per rayon task in the per-particle passes, from `PARTICLE_MIN_LEN` to
+/// `PARTICLE_MAX_LEN` (3–30 µs of work): small enough that a worker woken late still finds
+/// work to take (waking a sleeping worker costs tens of µs on a VM), large enough that
+/// splitting costs nothing measurable. Rayon splits a range further only when part of it is
+/// stolen; the upper bound keeps the last task of a pass short, so the two workers finish
+/// together (without it the 10k shift pass gained 1.4× from the second thread).
+const PARTICLE_MIN_LEN: usize = 512;
+const PARTICLE_MAX_LEN: usize = 1024;
 
 /// A change of particle kind at a buffer interface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -618,42 +623,54 @@ impl<K: Kernel> FluidSolver<K> {
                 }
             })
             .collect();
-        let (n_out, n_backflow) = pieces
-            .iter()
-            .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
-        // the pieces are in index order, and so are the transitions within each
-        let transitions = pieces.into_iter().flat_map(|p| p.transitions);
-        // one addition per drop, as before the pass was parallel: the same rounding
-        for _ in 0..n_out {
-            st.mass_out += self.mass;
-        }
-        for _ in 0..n_backflow {
-            st.mass_backflow += self.mass;
-        }
-        if let Some(ob) = open {
-            for (i, what) in transitions {
-                match what {
-                    BufferTransition::InflowToFluid => {
-                        st.mass_through_inlet += self.mass;
-                        let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
-                        st.pos.push(p);
-                        st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
-                        st.rho.push(st.rho[i]);
-                        st.drho.push(0.0);
-                        st.visc_norm.push(1.0);
-                        st.grad_norm.push(1.0);
-                        st.shift_vel.push([0.0; 2]);
-                        st.kind.push(ParticleKind::Inflow);
-                        st.mass_in += self.mass;
-                        // a new inflow particle lies inside the inlet buffer: never dropped
-                        sc.cells.push(grid.cell_index(p));
+        let mass = self.mass;
+        // the replay and (below 4 096 particles) the counting sort are serial: the other
+        // workers spin through them, so the permutation pass finds them awake
+        let sorted = serial_with_workers_awake(|| {
+            let (n_out, n_backflow) = pieces
+                .iter()
+                .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
+            // the pieces are in index order, and so are the transitions within each
+            let transitions = pieces.into_iter().flat_map(|p| p.transitions);
+            // one addition per drop, as before the pass was parallel: the same rounding
+            for _ in 0..n_out {
+                st.mass_out += mass;
+            }
+            for _ in 0..n_backflow {
+                st.mass_backflow += mass;
+            }
+            if let Some(ob) = open {
+                for (i, what) in transitions {
+                    match what {
+                        BufferTransition::InflowToFluid => {
+                            st.mass_through_inlet += mass;
+                            let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
+                            st.pos.push(p);
+                            st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
+                            st.rho.push(st.rho[i]);
+                            st.drho.push(0.0);
+                            st.visc_norm.push(1.0);
+                            st.grad_norm.push(1.0);
+                            st.shift_vel.push([0.0; 2]);
+                            st.kind.push(ParticleKind::Inflow);
+                            st.mass_in += mass;
+                            // a new inflow particle lies inside the inlet buffer: never dropped
+                            sc.cells.push(grid.cell_index(p));
+                        }
+                        BufferTransition::FluidToOutflow => st.mass_through_outlet += mass,
+                        BufferTransition::OutflowToFluid => st.mass_through_outlet -= mass,
                     }
-                    BufferTransition::FluidToOutflow => st.mass_through_outlet += self.mass,
-                    BufferTransition::OutflowToFluid => st.mass_through_outlet -= self.mass,
                 }
             }
+            let serial_sort = !CellList::sort_is_parallel(sc.cells.len());
+            if serial_sort {
+                st.cells.sort(&sc.cells, &mut sc.order);
+            }
+            serial_sort
+        });
+        if !sorted {
+            st.cells.sort(&sc.cells, &mut sc.order);
         }
-        st.cells.sort(&sc.cells, &mut sc.order);
         // all arrays in one parallel pass: out[new] = src[order[new]]
         let order = &sc.order;
         let cells = &sc.cells;
@@ -683,6 +700,7 @@ impl<K: Kernel> FluidSolver<K> {
         )
             .into_par_iter()
             .with_min_len(PARTICLE_MIN_LEN)
+            .with_max_len(PARTICLE_MAX_LEN)
             .for_each(|(x, v, sv, r, dr, vn, gn, k, co, &o)| {
                 let o = o as usize;
                 *x = st.pos[o];
@@ -823,30 +841,34 @@ impl<K: Kernel> FluidSolver<K> {
         // inflow (Poinsot & Lele, JCP 101 (1992) 104, for the 1D acoustic mode; the transverse
         // structure of the wake is not touched). A plane wave p' = ρ0 c0 u' leaving the channel
         // then meets the pressure it carries and is not reflected.
-        let mut p_out = 0.0;
-        if self.params.non_reflecting_outlet {
-            let (mut sum, mut n) = (0.0, 0usize);
-            for &(i, _, v) in &updates {
-                if st.kind[i] == ParticleKind::Outflow {
-                    sum += v[0];
-                    n += 1;
+        // the outlet pressure and the writes are serial: the other workers spin through them
+        let params = &self.params;
+        serial_with_workers_awake(|| {
+            let mut p_out = 0.0;
+            if params.non_reflecting_outlet {
+                let (mut sum, mut n) = (0.0, 0usize);
+                for &(i, _, v) in &updates {
+                    if st.kind[i] == ParticleKind::Outflow {
+                        sum += v[0];
+                        n += 1;
+                    }
+                }
+                if n > 0 {
+                    let u_bar = sum / n as f64;
+                    let target = ob.inflow.flux(t) / ob.inflow.height;
+                    p_out = params.rho0 * params.sound_speed * (u_bar - target);
                 }
             }
-            if n > 0 {
-                let u_bar = sum / n as f64;
-                let target = ob.inflow.flux(t) / ob.inflow.height;
-                p_out = self.params.rho0 * self.params.sound_speed * (u_bar - target);
+            let rho_out = rho0 + p_out / (params.sound_speed * params.sound_speed);
+            for (i, rho, v) in updates {
+                st.rho[i] = if st.kind[i] == ParticleKind::Outflow {
+                    rho_out
+                } else {
+                    rho
+                };
+                st.vel[i] = v;
             }
-        }
-        let rho_out = rho0 + p_out / (self.params.sound_speed * self.params.sound_speed);
-        for (i, rho, v) in updates {
-            st.rho[i] = if st.kind[i] == ParticleKind::Outflow {
-                rho_out
-            } else {
-                rho
-            };
-            st.vel[i] = v;
-        }
+        });
         self.scratch.buffer_candidates = candidates;
     }
 
@@ -886,6 +908,7 @@ impl<K: Kernel> FluidSolver<K> {
             .zip(sc.vol.par_iter_mut())
             .zip(rho.par_iter())
             .with_min_len(PARTICLE_MIN_LEN)
+            .with_max_len(PARTICLE_MAX_LEN)
             .for_each(|((p, v), &r)| {
                 *p = c0sq * (r - rho0);
                 *v = m / r;
@@ -923,6 +946,7 @@ impl<K: Kernel> FluidSolver<K> {
                 .zip(st.pos.par_iter_mut())
                 .zip(st.vel.par_iter())
                 .with_min_len(PARTICLE_MIN_LEN)
+                .with_max_len(PARTICLE_MAX_LEN)
                 .for_each(|(((r, d), x), v)| {
                     *r += half * d;
                     *x = grid.wrap([x[0] + half * v[0], x[1] + half * v[1]]);
@@ -958,25 +982,28 @@ impl<K: Kernel> FluidSolver<K> {
         wf.resize(self.state.wall_pos.len(), [0.0; 2]);
         self.view().wall_forces(&tracked, &mut wf);
         self.state.wall_force = wf;
-        let mut bf = vec![[0.0; 2]; self.bodies.len()];
-        for (k, f) in self.state.wall_force.iter().enumerate() {
-            let b = self.state.wall_body[k] as usize;
-            bf[b][0] += f[0];
-            bf[b][1] += f[1];
-        }
-        self.state.body_force = bf;
-        if let Some(accu) = self.accumulator.as_mut() {
-            accu.duration += dt;
+        // the sums are serial: the other workers spin through them, so the kick finds them awake
+        serial_with_workers_awake(|| {
+            let mut bf = vec![[0.0; 2]; self.bodies.len()];
             for (k, f) in self.state.wall_force.iter().enumerate() {
-                let o = self.state.wall_original[k] as usize;
-                accu.wall_impulse[o][0] += f[0] * dt;
-                accu.wall_impulse[o][1] += f[1] * dt;
+                let b = self.state.wall_body[k] as usize;
+                bf[b][0] += f[0];
+                bf[b][1] += f[1];
             }
-            for (b, f) in self.state.body_force.iter().enumerate() {
-                accu.body_impulse[b][0] += f[0] * dt;
-                accu.body_impulse[b][1] += f[1] * dt;
+            self.state.body_force = bf;
+            if let Some(accu) = self.accumulator.as_mut() {
+                accu.duration += dt;
+                for (k, f) in self.state.wall_force.iter().enumerate() {
+                    let o = self.state.wall_original[k] as usize;
+                    accu.wall_impulse[o][0] += f[0] * dt;
+                    accu.wall_impulse[o][1] += f[1] * dt;
+                }
+                for (b, f) in self.state.body_force.iter().enumerate() {
+                    accu.body_impulse[b][0] += f[0] * dt;
+                    accu.body_impulse[b][1] += f[1] * dt;
+                }
             }
-        }
+        });
         lap.lap(&mut tm.body_forces);
         let t1 = t0 + dt;
         {
@@ -992,6 +1019,7 @@ impl<K: Kernel> FluidSolver<K> {
                 .zip(acc.par_iter())
                 .enumerate()
                 .with_min_len(PARTICLE_MIN_LEN)
+                .with_max_len(PARTICLE_MAX_LEN)
                 .map(|(i, ((v, x), a))| {
                     let a2 = match kind[i] {
                         ParticleKind::Fluid => {
@@ -1092,6 +1120,7 @@ impl<K: Kernel> FluidSolver<K> {
                 .into_par_iter()
                 .enumerate()
                 .with_min_len(PARTICLE_MIN_LEN)
+                .with_max_len(PARTICLE_MAX_LEN)
                 .map(|(i, (r, x, du, gn, vn, d, sum, nm, v, kind, wn))| {
                     *r += half * d;
                     *gn = nm[0];
