@@ -368,7 +368,7 @@ fn single(
             .and_then(|t| fsi_reference::Probes::parse(&t).ok())
             .and_then(|p| p.last_time())
             .unwrap_or(0.0);
-        let message = if fsi_coupler::checkpoint::standalone_fluid_file(&out).exists() {
+        let message = if fluid_sph::standalone::restart_file(&out).exists() {
             format!(
                 "interrupted by a signal at t = {sim_time_s} s; checkpoint written: continue \
                  with `fsi run --resume {}`",
@@ -466,7 +466,7 @@ fn resume(
         load_case(&case_file, &[]).with_context(|| format!("cannot resume {}", dir.display()))?;
     let scene = case.derived().scene;
     if scene.fluid && !scene.solid {
-        let file = fsi_coupler::checkpoint::standalone_fluid_file(dir);
+        let file = fluid_sph::standalone::restart_file(dir);
         if !file.exists() {
             bail!(
                 "cannot resume {}: no restart checkpoint {} (the run stopped before its first \
@@ -672,7 +672,7 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
                 stop,
                 ..Default::default()
             };
-            let mut store = fsi_coupler::checkpoint::StandaloneFluidStore::new(&a.out, &case);
+            let mut store = fluid_sph::standalone::FileRestartStore::new(&a.out, &case);
             let resume = if a.resume {
                 Some(store.read().context("cannot resume the fluid")?)
             } else {

@@ -81,7 +81,10 @@ mod tests {
         let sum = || (1..=100u64).sum::<u64>();
         assert_eq!(serial_with_workers_awake(sum), 5050);
         for threads in [1, 2, 3] {
-            assert_eq!(pool(threads).install(|| serial_with_workers_awake(sum)), 5050);
+            assert_eq!(
+                pool(threads).install(|| serial_with_workers_awake(sum)),
+                5050
+            );
         }
     }
 
@@ -90,7 +93,10 @@ mod tests {
         let p = pool(2);
         let (caller, inside) = p.install(|| {
             let caller = rayon::current_thread_index();
-            (caller, serial_with_workers_awake(rayon::current_thread_index))
+            (
+                caller,
+                serial_with_workers_awake(rayon::current_thread_index),
+            )
         });
         assert_eq!(caller, inside);
     }
@@ -102,7 +108,10 @@ mod tests {
             std::panic::catch_unwind(|| serial_with_workers_awake(|| panic!("serial failed")))
         });
         assert!(outcome.is_err());
-        assert_eq!(p.install(|| (0..1000u64).into_par_iter().sum::<u64>()), 499_500);
+        assert_eq!(
+            p.install(|| (0..1000u64).into_par_iter().sum::<u64>()),
+            499_500
+        );
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! `fluid-sph run CASE.toml --out DIR [--set KEY=VALUE]...`: the δ+-SPH fluid alone (CFD1–3 and
 //! other fluid-only scenes), writing the run directory of DESIGN §9 and then `fsi report`'s
-//! report.md and plots.
+//! report.md and plots. The run writes a restart checkpoint (`DIR/checkpoint/fluid-sph.bin`)
+//! every `run.checkpoint_interval` and when SIGINT/SIGTERM stops it; `fluid-sph run --resume
+//! DIR` continues it bit for bit.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use fluid_sph::standalone::{self, StandaloneOptions};
+use fluid_sph::standalone::{self, FileRestartStore, StandaloneOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,13 +26,17 @@ enum Command {
     /// Run a fluid-only case (rigid plate or no plate).
     Run {
         /// The case file (e.g. cases/cfd2.toml).
-        case: PathBuf,
+        #[arg(required_unless_present = "resume")]
+        case: Option<PathBuf>,
         /// Run directory to create (must not exist or be empty).
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "resume", conflicts_with = "resume")]
+        out: Option<PathBuf>,
         /// Override a case value, e.g. `--set fluid.dx=0.005` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
         set: Vec<String>,
+        /// Continue the run in this directory from its restart checkpoint (its own case.toml).
+        #[arg(long, value_name = "RUN_DIR", conflicts_with = "case")]
+        resume: Option<PathBuf>,
         /// Worker threads (0 = all cores).
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -58,17 +64,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
         case,
         out,
         set,
+        resume,
         threads,
         no_vtk,
         quiet,
     } = cli.command;
-    let case_data = fsi_cases::Case::load(&case, &set)
-        .with_context(|| format!("cannot load case {}", case.display()))?;
-    let run_dir = fsi_reference::RunDir::create(&out)
-        .with_context(|| format!("cannot create run directory {}", out.display()))?;
-    run_dir
-        .write_case(&case_data.to_toml_string())
-        .with_context(|| format!("cannot write case.toml into {}", out.display()))?;
     let stop = fsi_reference::signals::stop_flag().context("cannot install the signal handlers")?;
     let options = StandaloneOptions {
         vtk: !no_vtk,
@@ -77,13 +77,60 @@ fn run(cli: Cli) -> Result<ExitCode> {
         stop: Some(stop),
         ..StandaloneOptions::default()
     };
-    let outcome = standalone::run(&case_data, &run_dir, &options).with_context(|| {
-        format!(
-            "{} failed; {} keeps what was written",
-            case_data.name,
-            out.display()
-        )
-    })?;
+    let (case_data, run_dir, out, restart) = match (resume, case, out) {
+        (Some(dir), _, _) => {
+            let run_dir = fsi_reference::RunDir::open(&dir)
+                .with_context(|| format!("cannot resume: no run directory {}", dir.display()))?;
+            let case_file = run_dir.file("case.toml");
+            let case_data = fsi_cases::Case::load(&case_file, &[])
+                .with_context(|| format!("cannot resume {}", dir.display()))?;
+            let store = FileRestartStore::new(&dir, &case_data);
+            if !store.path().exists() {
+                bail!(
+                    "cannot resume {}: no restart checkpoint {} (the run stopped before its first \
+                     checkpoint)",
+                    dir.display(),
+                    store.path().display()
+                );
+            }
+            let restart = store
+                .read()
+                .with_context(|| format!("cannot resume {}", dir.display()))?;
+            if !quiet {
+                eprintln!(
+                    "fluid-sph: resuming {} at t = {} s",
+                    case_data.name,
+                    restart.time()
+                );
+            }
+            (case_data, run_dir, dir, Some(restart))
+        }
+        (None, Some(case), Some(out)) => {
+            let case_data = fsi_cases::Case::load(&case, &set)
+                .with_context(|| format!("cannot load case {}", case.display()))?;
+            let run_dir = fsi_reference::RunDir::create(&out)
+                .with_context(|| format!("cannot create run directory {}", out.display()))?;
+            run_dir
+                .write_case(&case_data.to_toml_string())
+                .with_context(|| format!("cannot write case.toml into {}", out.display()))?;
+            (case_data, run_dir, out, None)
+        }
+        _ => bail!("give a case and --out DIR, or --resume DIR"),
+    };
+    let options = StandaloneOptions {
+        resume_command: Some(format!("fluid-sph run --resume {}", out.display())),
+        ..options
+    };
+    let mut store = FileRestartStore::new(&out, &case_data);
+    let outcome =
+        standalone::run_resumable(&case_data, &run_dir, &options, Some(&mut store), restart)
+            .with_context(|| {
+                format!(
+                    "{} failed; {} keeps what was written",
+                    case_data.name,
+                    out.display()
+                )
+            })?;
     println!("{}", out.join("summary.json").display());
     if outcome.summary.status == fsi_reference::RunStatus::Interrupted {
         if let Some(text) = &outcome.summary.error {

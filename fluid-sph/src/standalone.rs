@@ -33,8 +33,10 @@
 //! Restart ([`run_resumable`]): with a [`RestartStore`], the loop hands a
 //! [`StandaloneRestart`] (the fluid's checkpoint and the loop's own state) to the store every
 //! `run.checkpoint_interval` of simulated time and when it is interrupted; given one back, it
-//! continues bit for bit (`probes.csv` cut back to what it held at the checkpoint). The file
-//! container is the caller's (`fsi run --resume` for fluid-only cases).
+//! continues bit for bit (`probes.csv` cut back to what it held at the checkpoint).
+//! [`FileRestartStore`] keeps it in `RUN/checkpoint/fluid-sph.bin`, in the container of
+//! `fsi_reference::restart`; `fluid-sph run --resume RUN` and `fsi run --resume RUN` (for
+//! fluid-only cases) continue from that file.
 
 use crate::SphError;
 use crate::coupling::FluidCheckpoint;
@@ -43,12 +45,14 @@ use crate::scene::Scene;
 use crate::solver::FluidSolver;
 use crate::vtk::{PointArray, PvdSeries, write_vtp};
 use fsi_cases::Case;
+use fsi_reference::restart::{self, CheckpointError, FileHeader};
 use fsi_reference::summary::{Comparison, FluidSummary, ReferenceSection};
 use fsi_reference::{
     LogWriter, Measured, PeriodOptions, ProbeRow, Quantity, ReferenceTable, RunDir, RunDirError,
     RunStatus, SignalKind, Summary, TimeSeries, last_full_period, settled,
 };
 use serde_json::json;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -74,6 +78,10 @@ pub struct StandaloneOptions {
     /// Raised by a signal handler: end after the current step with an `interrupted` summary
     /// (default `None`: run to the end).
     pub stop: Option<Arc<AtomicBool>>,
+    /// The command that continues an interrupted run from its checkpoint, named in the
+    /// interrupted summary (default `None`: the message says only that a checkpoint was
+    /// written).
+    pub resume_command: Option<String>,
 }
 
 impl Default for StandaloneOptions {
@@ -85,6 +93,7 @@ impl Default for StandaloneOptions {
             force_filter_s: 0.02,
             steady_window_s: 1.0,
             stop: None,
+            resume_command: None,
         }
     }
 }
@@ -162,6 +171,65 @@ pub trait RestartStore: Send {
     /// Stores `restart`, replacing the previous one only once it is safely written; the error
     /// text names the file.
     fn save(&mut self, restart: &StandaloneRestart) -> Result<(), String>;
+}
+
+/// The restart file of a fluid-only run, `RUN/checkpoint/fluid-sph.bin`: one state, replaced
+/// atomically at every checkpoint (there is no coupler state to commit a generation).
+pub const RESTART_FILE: &str = "fluid-sph.bin";
+
+/// `RUN/checkpoint/fluid-sph.bin`.
+pub fn restart_file(run_dir: &Path) -> PathBuf {
+    restart::dir(run_dir).join(RESTART_FILE)
+}
+
+/// [`RestartStore`] on [`restart_file`], in the container of `fsi_reference::restart` (writer
+/// `fluid-sph`, the case hash, the window field holding the fluid's step count, the time).
+#[derive(Debug, Clone)]
+pub struct FileRestartStore {
+    path: PathBuf,
+    case_hash: u64,
+}
+
+impl FileRestartStore {
+    /// The store of the run in `run_dir`, for `case` (the run directory's case.toml).
+    pub fn new(run_dir: &Path, case: &Case) -> Self {
+        Self {
+            path: restart_file(run_dir),
+            case_hash: case.hash(),
+        }
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Reads the restart state, checking writer, case hash and time.
+    pub fn read(&self) -> Result<StandaloneRestart, CheckpointError> {
+        let (header, state): (_, StandaloneRestart) =
+            restart::read_file(&self.path, PARTICIPANT, self.case_hash)?;
+        if header.t.to_bits() != state.time().to_bits() {
+            return Err(CheckpointError::Mismatch {
+                path: self.path.clone(),
+                what: format!("header time {} s, state time {} s", header.t, state.time()),
+            });
+        }
+        Ok(state)
+    }
+}
+
+impl RestartStore for FileRestartStore {
+    fn save(&mut self, state: &StandaloneRestart) -> Result<(), String> {
+        let header = FileHeader {
+            writer: PARTICIPANT.to_string(),
+            case_hash: self.case_hash,
+            window: state.fluid.steps(),
+            t: state.time(),
+        };
+        restart::write_file(&self.path, &header, state)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
 }
 
 fn say(log: &mut LogWriter, opts: &StandaloneOptions, text: &str) -> Result<(), RunDirError> {
@@ -515,12 +583,12 @@ fn run_inner(
     };
     let mut summary = Summary::new(&case.name, status);
     if interrupted {
-        let restart = if checkpointed {
-            "restart checkpoint written"
-        } else {
-            "no restart checkpoint (`fsi run` on the case writes them)"
+        let restart = match (checkpointed, &opts.resume_command) {
+            (true, Some(cmd)) => format!("restart checkpoint written: continue with `{cmd}`"),
+            (true, None) => "restart checkpoint written".to_string(),
+            (false, _) => "no restart checkpoint".to_string(),
         };
-        let text = fsi_reference::signals::interrupted_message(solver.time(), end_time, restart);
+        let text = fsi_reference::signals::interrupted_message(solver.time(), end_time, &restart);
         say(log, opts, &text).map_err(|e| (e.into(), progress_of(&solver)))?;
         summary.error = Some(text);
     }

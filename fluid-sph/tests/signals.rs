@@ -106,3 +106,132 @@ fn sigterm_stops_a_run_with_an_interrupted_summary() {
     let (code, said) = interrupt(&out, "-TERM");
     check_interrupted(&out, code, &said);
 }
+
+/// `fluid-sph run` on CFD2 to 0.2 s (one thread, a probe row every 2 ms, a checkpoint every
+/// 0.05 s) into `out`, through `sh` with SIGINT ignored as a script's `cmd &` has it.
+fn start_short_cfd2(out: &Path) -> std::process::Child {
+    let exe = env!("CARGO_BIN_EXE_fluid-sph");
+    let case = fsi_cases::bundled_case_path("cfd2");
+    let script = format!(
+        "trap '' INT; exec '{exe}' run '{}' --out '{}' --threads 1 --no-vtk --quiet \
+         --set run.end_time=0.2 --set run.probe_interval=0.002 \
+         --set run.checkpoint_interval=0.05",
+        case.display(),
+        out.display()
+    );
+    Command::new("sh")
+        .args(["-c", &script])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn finish(child: std::process::Child) -> (Option<i32>, String) {
+    let o = child.wait_with_output().unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_run_stopped_by_ctrl_c_continues_with_resume_to_the_uninterrupted_result() {
+    let dir = scratch("resume");
+    let reference = dir.with_file_name("reference");
+    let (code, said) = finish(start_short_cfd2(&reference));
+    assert_eq!(code, Some(0), "{said}");
+
+    let out = dir.with_file_name("interrupted");
+    let mut child = start_short_cfd2(&out);
+    let start = Instant::now();
+    while probe_rows(&out.join("probes.csv")) < 12 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    let (code, said) = finish(child);
+    assert_eq!(code, Some(130), "{said}");
+    let command = format!("fluid-sph run --resume {}", out.display());
+    assert!(said.contains(&command), "{said}");
+    let s = summary(&out);
+    assert_eq!(s["status"], "interrupted", "{s}");
+    assert!(s["error"].as_str().unwrap().contains(&command), "{s}");
+    let t_stop = s["sim_time_s"].as_f64().unwrap();
+    assert!(t_stop > 0.0 && t_stop < 0.2, "{s}");
+    assert!(out.join("checkpoint/fluid-sph.bin").exists());
+
+    let o = Command::new(env!("CARGO_BIN_EXE_fluid-sph"))
+        .args(["run", "--resume", out.to_str().unwrap(), "--threads", "1"])
+        .args(["--no-vtk", "--quiet"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{said}");
+    let probes = |d: &Path| std::fs::read(d.join("probes.csv")).unwrap();
+    assert!(
+        probes(&out) == probes(&reference),
+        "the resumed probes.csv differs from the uninterrupted run's"
+    );
+    let (a, b) = (summary(&out), summary(&reference));
+    assert_eq!(a["status"], "ok", "{a}");
+    assert_eq!(a["drag"], b["drag"]);
+    assert_eq!(a["fluid"]["steps"], b["fluid"]["steps"]);
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(
+        log.contains(&format!("resume cfd2 at t = {t_stop}")),
+        "{log}"
+    );
+}
+
+#[test]
+fn resume_without_a_checkpoint_is_refused_naming_the_file() {
+    let out = scratch("resume-none");
+    let exe = env!("CARGO_BIN_EXE_fluid-sph");
+    let case = fsi_cases::bundled_case_path("cfd2");
+    let o = Command::new(exe)
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--threads", "1", "--no-vtk", "--quiet"])
+        .args([
+            "--set",
+            "run.end_time=0.004",
+            "--set",
+            "run.checkpoint_interval=0",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(exe)
+        .args(["run", "--resume", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("checkpoint/fluid-sph.bin"), "{said}");
+    // a case and --resume together are refused by the argument parser
+    let o = Command::new(exe)
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--resume",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+}

@@ -23,6 +23,8 @@
 //!   contract of DESIGN §9.
 //! * [`report`](mod@report): `fsi report RUN_DIR` ([`report::report`]): measure the probes, compare with
 //!   Featflow, update summary.json, write report.md and plots.
+//! * [`restart`]: the restart-file container (header with writer, case hash and time, CRC-32,
+//!   postcard payload, atomic replacement) that every checkpoint of the project uses.
 //! * [`vtk_read`]: a reader for the project's own `.vtp`/`.vtu`/`.pvd` files.
 //! * [`pictures`]: vorticity of the fluid and σ11 of the plate at four phases of the last
 //!   u_y(A) period, as PNG (`pictures/vorticity_phase{0..3}.png`), from the run's snapshots.
@@ -41,6 +43,7 @@ pub mod force_filter;
 pub mod pictures;
 pub mod plot;
 pub mod report;
+pub mod restart;
 pub mod rundir;
 pub mod signals;
 pub mod steady;
