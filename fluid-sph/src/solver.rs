@@ -627,41 +627,7 @@ impl<K: Kernel> FluidSolver<K> {
         // the replay and (below 4 096 particles) the counting sort are serial: the other
         // workers spin through them, so the permutation pass finds them awake
         let sorted = serial_with_workers_awake(|| {
-            let (n_out, n_backflow) = pieces
-                .iter()
-                .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
-            // the pieces are in index order, and so are the transitions within each
-            let transitions = pieces.into_iter().flat_map(|p| p.transitions);
-            // one addition per drop, as before the pass was parallel: the same rounding
-            for _ in 0..n_out {
-                st.mass_out += mass;
-            }
-            for _ in 0..n_backflow {
-                st.mass_backflow += mass;
-            }
-            if let Some(ob) = open {
-                for (i, what) in transitions {
-                    match what {
-                        BufferTransition::InflowToFluid => {
-                            st.mass_through_inlet += mass;
-                            let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
-                            st.pos.push(p);
-                            st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
-                            st.rho.push(st.rho[i]);
-                            st.drho.push(0.0);
-                            st.visc_norm.push(1.0);
-                            st.grad_norm.push(1.0);
-                            st.shift_vel.push([0.0; 2]);
-                            st.kind.push(ParticleKind::Inflow);
-                            st.mass_in += mass;
-                            // a new inflow particle lies inside the inlet buffer: never dropped
-                            sc.cells.push(grid.cell_index(p));
-                        }
-                        BufferTransition::FluidToOutflow => st.mass_through_outlet += mass,
-                        BufferTransition::OutflowToFluid => st.mass_through_outlet -= mass,
-                    }
-                }
-            }
+            replay_buffer_transitions(st, &mut sc.cells, pieces, open, mass, t, &grid);
             let serial_sort = !CellList::sort_is_parallel(sc.cells.len());
             if serial_sort {
                 st.cells.sort(&sc.cells, &mut sc.order);
@@ -1383,6 +1349,56 @@ impl<K: Kernel> FluidSolver<K> {
             + b(&sc.reordered.kind, sc.reordered.kind.capacity())
             + b(&sc.reordered.cell_of, sc.reordered.cell_of.capacity())
             + b(&sc.wall_normal, sc.wall_normal.capacity())
+    }
+}
+/// Replays the buffer transitions found by the sort's parallel pass, in index order: an inflow
+/// particle that entered the fluid spawns a new inflow particle one buffer length upstream
+/// (its cell appended to `cells`), and every transition and drop books its mass flux. Serial
+/// and in index order, so that the mass sums and the spawned particles do not depend on the
+/// thread count; every drop adds the same mass, so the drop counts suffice.
+fn replay_buffer_transitions(
+    st: &mut FluidState,
+    cells: &mut Vec<u32>,
+    pieces: Vec<SortPiece>,
+    open: Option<OpenBoundary>,
+    mass: f64,
+    t: f64,
+    grid: &Grid,
+) {
+    let (n_out, n_backflow) = pieces
+        .iter()
+        .fold((0, 0), |(o, b), p| (o + p.n_out, b + p.n_backflow));
+    // the pieces are in index order, and so are the transitions within each
+    let transitions = pieces.into_iter().flat_map(|p| p.transitions);
+    // one addition per drop, as before the pass was parallel: the same rounding
+    for _ in 0..n_out {
+        st.mass_out += mass;
+    }
+    for _ in 0..n_backflow {
+        st.mass_backflow += mass;
+    }
+    if let Some(ob) = open {
+        for (i, what) in transitions {
+            match what {
+                BufferTransition::InflowToFluid => {
+                    st.mass_through_inlet += mass;
+                    let p = [st.pos[i][0] - ob.buffer_length, st.pos[i][1]];
+                    st.pos.push(p);
+                    st.vel.push([ob.inflow.velocity(p[1], t), 0.0]);
+                    st.rho.push(st.rho[i]);
+                    st.drho.push(0.0);
+                    st.visc_norm.push(1.0);
+                    st.grad_norm.push(1.0);
+                    st.shift_vel.push([0.0; 2]);
+                    st.kind.push(ParticleKind::Inflow);
+                    st.mass_in += mass;
+                    // a new inflow particle lies inside the inlet buffer: never dropped
+                    cells.push(grid.cell_index(p));
+                }
+                BufferTransition::FluidToOutflow => st.mass_through_outlet += mass,
+                BufferTransition::OutflowToFluid => st.mass_through_outlet -= mass,
+            }
+        }
     }
 }
 
