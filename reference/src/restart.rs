@@ -22,7 +22,8 @@
 //! leaves the previous file intact.
 
 use std::fs::File;
-use std::io::Write;
+
+use crate::rundir::RunDirError;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -265,15 +266,23 @@ fn decode_raw<'a>(path: &Path, bytes: &'a [u8]) -> Result<(FileHeader, &'a [u8])
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<u64, CheckpointError> {
     let parent = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(io_error("creating", parent))?;
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = File::create(&tmp).map_err(io_error("creating", &tmp))?;
-        f.write_all(bytes).map_err(io_error("writing", &tmp))?;
-        f.sync_all().map_err(io_error("syncing", &tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io_error("renaming into place", path))?;
+    // temporary file, fsync, rename: the run directory's writer
+    crate::rundir::write_atomic(path, bytes).map_err(|e| match e {
+        RunDirError::Io {
+            action,
+            path,
+            source,
+        } => CheckpointError::Io {
+            action,
+            path,
+            source,
+        },
+        other => CheckpointError::Io {
+            action: "writing",
+            path: path.to_path_buf(),
+            source: std::io::Error::other(other.to_string()),
+        },
+    })?;
     // The rename itself is durable once the directory is synced.
     if let Ok(d) = File::open(parent) {
         let _ = d.sync_all();
