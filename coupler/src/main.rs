@@ -34,6 +34,11 @@ enum Command {
     Report {
         /// The run directory.
         run_dir: PathBuf,
+        /// Average steady quantities from this time [s] to the end of the run, instead of over
+        /// the trailing tenth (or the steady criterion's last span): the long mean of a
+        /// quantity that wanders about its steady value, with its standard error.
+        #[arg(long, value_name = "SECONDS")]
+        steady_from: Option<f64>,
     },
     /// Run a grid of settings point by point (resumable) and write a table and a plot of
     /// wall time against the errors to Featflow, with the Pareto front (docs/sweep.md).
@@ -178,7 +183,10 @@ fn main() -> ExitCode {
     let result = match command {
         Command::Run(args) => run(args),
         Command::Check { case, set } => check(&case, &set),
-        Command::Report { run_dir } => report(&run_dir),
+        Command::Report {
+            run_dir,
+            steady_from,
+        } => report(&run_dir, steady_from),
         Command::Sweep(args) => fsi_coupler::sweep::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Bench { which } => bench(which),
         Command::Participant { which } => participant(which),
@@ -226,8 +234,13 @@ fn check(case: &Path, set: &[String]) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn report(run_dir: &Path) -> Result<ExitCode> {
-    let outcome = fsi_reference::report(run_dir)
+fn report(run_dir: &Path, steady_from: Option<f64>) -> Result<ExitCode> {
+    if let Some(t0) = steady_from.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+        bail!("--steady-from {t0}: the window start must be a finite time ≥ 0 s");
+    }
+    let mut opts = fsi_reference::ReportOptions::default();
+    opts.measure.steady_from_s = steady_from;
+    let outcome = fsi_reference::report_with(run_dir, &opts)
         .with_context(|| format!("cannot report on run directory {}", run_dir.display()))?;
     print_outcome(&outcome);
     Ok(ExitCode::SUCCESS)

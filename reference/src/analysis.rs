@@ -30,8 +30,11 @@
 //!    the spread of period and amplitude over the last [`PeriodOptions::spread_periods`] cycles.
 //!
 //! For steady cases [`settled`] gives the time average over a trailing window, its range and its
-//! least-squares slope, from which a settledness measure follows.
+//! least-squares slope, from which a settledness measure follows, and the standard error of the
+//! average from the signal's integrated autocorrelation time
+//! ([`crate::integrated_autocorrelation`]).
 
+use crate::integrated_autocorrelation::{MeanUncertainty, mean_uncertainty};
 use thiserror::Error;
 
 /// A sampled signal y(t): times in s, strictly increasing; values in any unit.
@@ -620,6 +623,11 @@ pub struct SteadyStats {
     pub t_end: f64,
     /// Samples in the window.
     pub samples: usize,
+    /// Standard error of `value` from the signal's integrated autocorrelation time
+    /// ([`crate::integrated_autocorrelation`], the samples taken as uniform at the window's
+    /// mean spacing); `None` where it cannot be estimated (a trend, or a window shorter than a
+    /// few correlation times of its own signal).
+    pub uncertainty: Option<MeanUncertainty>,
 }
 
 impl SteadyStats {
@@ -678,6 +686,7 @@ pub fn settled(ts: &TimeSeries, window: f64) -> Result<SteadyStats, AnalysisErro
         sty += (t - t_mean) * (y - y_mean);
     }
     let (min, max) = min_max(w.y.iter().copied());
+    let uncertainty = mean_uncertainty(&w.y, (t1 - t0) / (w.len() - 1) as f64);
     Ok(SteadyStats {
         value,
         min,
@@ -686,6 +695,7 @@ pub fn settled(ts: &TimeSeries, window: f64) -> Result<SteadyStats, AnalysisErro
         t_start: t0,
         t_end: t1,
         samples: w.len(),
+        uncertainty,
     })
 }
 

@@ -40,6 +40,7 @@ pub mod analysis;
 pub mod butterworth;
 pub mod data;
 pub mod force_filter;
+pub mod integrated_autocorrelation;
 pub mod pictures;
 pub mod plot;
 pub mod report;

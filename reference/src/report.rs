@@ -72,6 +72,12 @@ pub struct MeasureOptions {
     /// (summary.json `stopped_early.span_s`), so the reported value is the mean over the last
     /// span the criterion accepted. Default `None`.
     pub steady_window_s: Option<f64>,
+    /// Start of the steady averaging window [s]: the window runs from here to the end of the
+    /// run, replacing both the fraction and `steady_window_s` (`fsi report --steady-from T`).
+    /// For a steady case whose quantities wander about their mean (FSI1's plate, `docs/fsi.md`)
+    /// the long average after the transient, with its standard error, is the estimate; a
+    /// trailing tenth of the run is not. Default `None`.
+    pub steady_from_s: Option<f64>,
     /// The low-pass of drag and lift before a periodic analysis ([`crate::force_filter`]).
     pub force_filter: ForceFilterOptions,
 }
@@ -83,6 +89,7 @@ impl Default for MeasureOptions {
             period: PeriodOptions::default(),
             steady_window_fraction: 0.1,
             steady_window_s: None,
+            steady_from_s: None,
             force_filter: ForceFilterOptions::default(),
         }
     }
@@ -292,11 +299,14 @@ impl Measurements {
                 })
             } else if let Some(s) = &q.steady {
                 json!({
-                    "method": "time average over the trailing window",
+                    "method": "time average over [t_start, t_end]",
                     "t_start": s.t_start, "t_end": s.t_end,
                     "samples": s.samples,
                     "rel_range": finite_or_null(s.rel_range()),
                     "rel_drift": finite_or_null(s.rel_drift()),
+                    "std_error": s.uncertainty.map(|u| u.std_error),
+                    "autocorrelation_time_s": s.uncertainty.map(|u| u.tau_s),
+                    "std_dev": s.uncertainty.map(|u| u.std_dev),
                 })
             } else {
                 json!({ "error": q.error.clone().unwrap_or_default() })
@@ -387,16 +397,25 @@ fn measure_one(
                 r.measured = Some(Measured::Steady(r.series.y[0]));
             } else {
                 let span = r.series.span();
-                let w = match opts.steady_window_s {
-                    Some(w) if w > 0.0 => w.min(span),
+                let t_end = r.series.t[r.series.len() - 1];
+                let w = match (opts.steady_from_s, opts.steady_window_s) {
+                    (Some(t0), _) => (t_end - t0).min(span),
+                    (None, Some(w)) if w > 0.0 => w.min(span),
                     _ => opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * span,
                 };
-                match analysis::settled(&r.series, w) {
+                let outcome = match opts.steady_from_s {
+                    Some(t0) if t0 >= t_end => Err(format!(
+                        "the steady window start {t0} s (--steady-from) is not before the last \
+                         probe time {t_end} s"
+                    )),
+                    _ => analysis::settled(&r.series, w).map_err(|e| e.to_string()),
+                };
+                match outcome {
                     Ok(s) => {
                         r.measured = Some(Measured::Steady(s.value));
                         r.steady = Some(s);
                     }
-                    Err(e) => r.error = Some(e.to_string()),
+                    Err(e) => r.error = Some(e),
                 }
             }
         }
@@ -826,9 +845,17 @@ pub fn comparison_table(m: &Measurements) -> String {
                     Some(Deviation::Periodic { mean, .. }) => percent(mean),
                     None => "–".into(),
                 };
+                // the standard error of a time average, where it could be estimated
+                let pm = q
+                    .steady
+                    .and_then(|s| s.uncertainty)
+                    .filter(|u| u.std_error > 0.0)
+                    .map_or(String::new(), |u| {
+                        format!(" ± {}", sig(u.std_error * f, 2, true))
+                    });
                 let _ = writeln!(
                     o,
-                    "| {name} [{unit}] | {} | {} | {e} |",
+                    "| {name} [{unit}] | {}{pm} | {} | {e} |",
                     sig(v * f, 5, false),
                     cell(r, f, true)
                 );
@@ -885,8 +912,9 @@ fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> St
     let _ = writeln!(o, "# Report: {}\n", m.case);
     let method = match m.kind {
         SignalKind::Steady => {
-            "Steady values: time average over the trailing window given under the analysis \
-             details."
+            "Steady values: time average over the window given under the analysis details, \
+             ± its standard error where it could be estimated (integrated autocorrelation time, \
+             Sokal 1997)."
         }
         SignalKind::Periodic => {
             "Periodic values over the last full period between upward mid-level crossings: \
@@ -955,9 +983,26 @@ fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> St
                 sig(p.band * f, 3, true),
             );
         } else if let Some(s) = &q.steady {
+            let uncertainty = match s.uncertainty {
+                Some(u) => format!(
+                    "standard error {} {unit} ({}; integrated autocorrelation time {} s, \
+                     window = {} τ, standard deviation {} {unit})",
+                    sig(u.std_error * f, 2, true),
+                    match (u.std_error / s.value.abs()).is_finite() {
+                        true => format!("{:.1} %", 100.0 * u.std_error / s.value.abs()),
+                        false => "–".into(),
+                    },
+                    sig(u.tau_s, 2, true),
+                    sig(u.windows_per_tau, 2, true),
+                    sig(u.std_dev * f, 2, true),
+                ),
+                None => "standard error not estimable (a trend, or a window shorter than a \
+                         few correlation times)"
+                    .into(),
+            };
             let _ = writeln!(
                 o,
-                "- {}: mean over {}–{} s ({} samples); relative range {:.2e}, relative drift {:.2e}.",
+                "- {}: mean over {}–{} s ({} samples); relative range {:.2e}, relative drift {:.2e}; {uncertainty}.",
                 q.quantity.label(),
                 sig(s.t_start, 6, true),
                 sig(s.t_end, 6, true),
@@ -1501,5 +1546,62 @@ mod tests {
             "{}",
             steady(Some(2.0))
         );
+    }
+
+    /// drag = 10 + a slow square wave of ±1 with a 1 s period, over [0, 20] s.
+    fn wandering_drag_csv() -> String {
+        std::iter::once("t,ux_A,uy_A,drag,lift".to_string())
+            .chain((0..=2000).map(|i| {
+                let t = i as f64 * 0.01;
+                let d = if t.fract() < 0.5 { 11.0 } else { 9.0 };
+                format!("{t},0,0,{d},0")
+            }))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn steady_from_averages_to_the_end_and_gives_a_standard_error() {
+        let csv = wandering_drag_csv();
+        let opts = MeasureOptions {
+            kind: KindChoice::Steady,
+            steady_from_s: Some(4.0),
+            // replaced by steady_from
+            steady_window_s: Some(1.0),
+            ..Default::default()
+        };
+        let m = Measurements::from_probes_csv(&csv, "cfd1", &opts).unwrap();
+        let q = m.get(Quantity::Drag).unwrap();
+        let s = q.steady.unwrap();
+        assert!((s.t_start - 4.0).abs() < 1e-9 && (s.t_end - 20.0).abs() < 1e-9);
+        assert!((s.value - 10.0).abs() < 0.01, "{}", s.value);
+        // 16 periods of a ±1 square wave: the spread of the mean is well below the signal's
+        // standard deviation (1) and above zero
+        let u = s
+            .uncertainty
+            .expect("a stationary wave has a standard error");
+        assert!((u.std_dev - 1.0).abs() < 0.01, "{u:?}");
+        assert!(u.std_error > 0.0 && u.std_error < 0.2, "{u:?}");
+        let table = comparison_table(&m);
+        assert!(table.contains("| drag [N/m] | 10.000 ± 0.0"), "{table}");
+        assert!(
+            table.contains("| u_y(A) [mm] | 0 |"),
+            "a constant carries no ± 0: {table}"
+        );
+    }
+
+    #[test]
+    fn steady_from_after_the_last_probe_is_an_error_naming_both_times() {
+        let csv = wandering_drag_csv();
+        let opts = MeasureOptions {
+            kind: KindChoice::Steady,
+            steady_from_s: Some(25.0),
+            ..Default::default()
+        };
+        let m = Measurements::from_probes_csv(&csv, "cfd1", &opts).unwrap();
+        let q = m.get(Quantity::Drag).unwrap();
+        assert_eq!(q.measured, None);
+        let e = q.error.as_deref().unwrap();
+        assert!(e.contains("25 s") && e.contains("20 s"), "{e}");
     }
 }
