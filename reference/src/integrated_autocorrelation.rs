@@ -48,7 +48,8 @@ pub struct MeanUncertainty {
 /// Standard error of the mean of `y`, sampled uniformly at `dt` seconds (see the module docs).
 /// `None` when there are fewer than [`MIN_SAMPLES`] samples, `dt` is not positive and finite, or
 /// Sokal's window does not close within half the series (a trend, or a series too short for
-/// its own correlation). A constant signal has standard error 0 and τ = ½ dt.
+/// its own correlation). A constant signal has standard error 0 and τ = ½ dt. Where the series
+/// is reduced to blocks of k samples, its last n mod k samples are left out of the estimate.
 pub fn mean_uncertainty(y: &[f64], dt: f64) -> Option<MeanUncertainty> {
     if !(dt > 0.0 && dt.is_finite()) || y.len() < MIN_SAMPLES {
         return None;

@@ -988,9 +988,10 @@ fn report_markdown(m: &Measurements, plots: &[(Quantity, String, String)]) -> St
                     "standard error {} {unit} ({}; integrated autocorrelation time {} s, \
                      window = {} τ, standard deviation {} {unit})",
                     sig(u.std_error * f, 2, true),
-                    match (u.std_error / s.value.abs()).is_finite() {
-                        true => format!("{:.1} %", 100.0 * u.std_error / s.value.abs()),
-                        false => "–".into(),
+                    if s.value != 0.0 {
+                        format!("{:.1} %", 100.0 * u.std_error / s.value.abs())
+                    } else {
+                        "–".into()
                     },
                     sig(u.tau_s, 2, true),
                     sig(u.windows_per_tau, 2, true),
