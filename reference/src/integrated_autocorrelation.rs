@@ -15,7 +15,10 @@
 //! random wander (`docs/fsi.md`, "FSI1"); a time average over a window reported without its
 //! uncertainty reads as a measurement when it is noise. The estimate assumes a stationary
 //! signal; a trend (the transient not over) shows as no window being found, and then no
-//! standard error is given rather than a wrong one.
+//! standard error is given rather than a wrong one. A window shorter than the signal's slowest
+//! fluctuation cannot see that fluctuation: measured on FSI1 at Δx = 0.01, the trailing 1.5 s
+//! gave u_y(A) = −0.080 ± 0.079 mm (τ = 0.085 s) where the 57 s mean is 0.866 ± 0.087 mm
+//! (τ = 0.82 s). The standard error is only as good as the window is long.
 
 /// Sokal's window factor c (Sokal 1997 recommends c ≈ 4–6 for signals whose autocorrelation
 /// is roughly exponential; 5 is the middle).
