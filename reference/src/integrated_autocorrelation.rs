@@ -138,7 +138,7 @@ mod tests {
         assert!((u.tau_s - 0.5).abs() < 0.1, "tau {}", u.tau_s);
         let classical = u.std_dev / (y.len() as f64).sqrt();
         assert!(
-            (u.std_error / classical - 1.0).abs() < 0.15,
+            (u.std_error / classical - 1.0).abs() < 0.1,
             "se {} classical {classical}",
             u.std_error
         );
@@ -157,27 +157,21 @@ mod tests {
 
     #[test]
     fn the_standard_error_covers_the_scatter_of_independent_means() {
-        // 40 independent AR(1) series: the spread of their means is the standard error
-        let phi = 0.95;
-        let means: Vec<f64> = (0..40)
+        // 40 independent AR(1) series: the spread of their means is what the standard error
+        // estimates (the spread itself is known to ≈ 1/√78 = 11 %)
+        let (means, estimates): (Vec<f64>, Vec<f64>) = (0..40)
             .map(|s| {
-                let y = ar1(2000, phi, 100 + s);
-                y.iter().sum::<f64>() / y.len() as f64
+                let y = ar1(2000, 0.95, 100 + s);
+                let mean = y.iter().sum::<f64>() / y.len() as f64;
+                (mean, mean_uncertainty(&y, 1.0).unwrap().std_error)
             })
-            .collect();
+            .unzip();
         let m = means.iter().sum::<f64>() / means.len() as f64;
         let spread =
             (means.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (means.len() - 1) as f64).sqrt();
-        let estimates: Vec<f64> = (0..40)
-            .map(|s| {
-                mean_uncertainty(&ar1(2000, phi, 100 + s), 1.0)
-                    .unwrap()
-                    .std_error
-            })
-            .collect();
         let typical = estimates.iter().sum::<f64>() / estimates.len() as f64;
         assert!(
-            (typical / spread - 1.0).abs() < 0.35,
+            (typical / spread - 1.0).abs() < 0.25,
             "estimated {typical} observed {spread}"
         );
     }

@@ -398,18 +398,17 @@ fn measure_one(
             } else {
                 let span = r.series.span();
                 let t_end = r.series.t[r.series.len() - 1];
-                let w = match (opts.steady_from_s, opts.steady_window_s) {
-                    (Some(t0), _) => (t_end - t0).min(span),
-                    (None, Some(w)) if w > 0.0 => w.min(span),
-                    _ => opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * span,
-                };
-                let outcome = match opts.steady_from_s {
-                    Some(t0) if t0 >= t_end => Err(format!(
+                let window = match (opts.steady_from_s, opts.steady_window_s) {
+                    (Some(t0), _) if t0 >= t_end => Err(format!(
                         "the steady window start {t0} s (--steady-from) is not before the last \
                          probe time {t_end} s"
                     )),
-                    _ => analysis::settled(&r.series, w).map_err(|e| e.to_string()),
+                    (Some(t0), _) => Ok((t_end - t0).min(span)),
+                    (None, Some(w)) if w > 0.0 => Ok(w.min(span)),
+                    _ => Ok(opts.steady_window_fraction.clamp(f64::MIN_POSITIVE, 1.0) * span),
                 };
+                let outcome =
+                    window.and_then(|w| analysis::settled(&r.series, w).map_err(|e| e.to_string()));
                 match outcome {
                     Ok(s) => {
                         r.measured = Some(Measured::Steady(s.value));

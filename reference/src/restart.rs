@@ -22,9 +22,9 @@
 //! leaves the previous file intact.
 
 use std::fs::File;
+use std::path::{Path, PathBuf};
 
 use crate::rundir::RunDirError;
-use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
