@@ -214,16 +214,34 @@ impl<K: Kernel> View<'_, K> {
         dummy_walls::pair_force(v_i * self.wall_vol[k], g, f, rik, kappa, dv)
     }
 
+    /// Viscous part of [`Self::wall_pair`] (the no-slip term alone; zero with free slip).
+    #[inline(always)]
+    fn wall_pair_viscous(&self, i: usize, k: usize, rik: [f64; 2], r2: f64, v_i: f64) -> [f64; 2] {
+        let c = self.c;
+        if !c.no_slip {
+            return [0.0; 2];
+        }
+        let g = self.kernel.grad_factor(r2.sqrt());
+        let vi = self.vel[i];
+        let vk = self.wall_vel[k];
+        let kappa = self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
+        let dv = [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])];
+        dummy_walls::pair_force(v_i * self.wall_vol[k], g, 0.0, rik, kappa, dv)
+    }
+
     /// Body pass: force on each boundary particle k with `tracked[k]`, F_k = −Σ_i f_ik over the
-    /// fluid particles i, with the conservative (symmetric) pressure pair. Untracked: zero.
-    pub fn wall_forces(&self, tracked: &[bool], out: &mut [[f64; 2]]) {
+    /// fluid particles i, with the conservative (symmetric) pressure pair, into `out`, and its
+    /// viscous part alone into `viscous` (the pressure part is the difference). Untracked: zero.
+    pub fn wall_forces(&self, tracked: &[bool], out: &mut [[f64; 2]], viscous: &mut [[f64; 2]]) {
         let support2 = self.kernel.support_radius().powi(2);
         out.par_iter_mut()
+            .zip(viscous.par_iter_mut())
             .with_min_len(16)
             .with_max_len(64)
             .enumerate()
-            .for_each(|(k, o)| {
+            .for_each(|(k, (o, ov))| {
                 *o = [0.0; 2];
+                *ov = [0.0; 2];
                 if !tracked[k] {
                     return;
                 }
@@ -237,9 +255,13 @@ impl<K: Kernel> View<'_, K> {
                         let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
                         let r2 = rik[0] * rik[0] + rik[1] * rik[1];
                         if r2 < support2 && r2 > 0.0 {
-                            let f = self.wall_pair(i, k, rik, r2, self.c.mass / self.rho[i], false);
+                            let v_i = self.c.mass / self.rho[i];
+                            let f = self.wall_pair(i, k, rik, r2, v_i, false);
                             o[0] -= f[0];
                             o[1] -= f[1];
+                            let fv = self.wall_pair_viscous(i, k, rik, r2, v_i);
+                            ov[0] -= fv[0];
+                            ov[1] -= fv[1];
                         }
                     }
                 }

@@ -41,5 +41,5 @@ pub use geometry::{BodyMotion, ChannelEnds, ChannelGeometry, Cylinder, Parabolic
 pub use kernel::Kernel;
 pub use params::FluidParams;
 pub use scene::Scene;
-pub use solver::FluidSolver;
+pub use solver::{EvaluatedForces, FluidSolver};
 pub use wendland_c2::WendlandC2;

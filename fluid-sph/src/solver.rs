@@ -87,6 +87,17 @@ pub struct FluidState {
     pub mass_through_inlet: f64,
 }
 
+/// Forces of one momentum pass, from [`FluidSolver::evaluate_forces`] [N/m].
+#[derive(Clone, Debug)]
+pub struct EvaluatedForces {
+    /// m a of each moving particle, gravity excluded (zero for buffer particles).
+    pub fluid: Vec<[f64; 2]>,
+    /// Force of the fluid on each boundary particle (pressure + viscous), in sorted order.
+    pub wall: Vec<[f64; 2]>,
+    /// Viscous (no-slip) part of `wall`.
+    pub wall_viscous: Vec<[f64; 2]>,
+}
+
 /// Scratch arrays reused every step.
 #[derive(Default)]
 struct Scratch {
@@ -99,6 +110,11 @@ struct Scratch {
     order: Vec<u32>,
     tmp2: Vec<[f64; 2]>,
     wall_normal: Vec<[f64; 2]>,
+    /// Viscous part of the force on each boundary particle at the last step [N/m].
+    wall_force_viscous: Vec<[f64; 2]>,
+    /// Viscous part of the force on each body at the last step [N/m] (zero for bodies whose
+    /// force is not tracked).
+    body_force_viscous: Vec<[f64; 2]>,
     /// Indices of the particles in the cell columns of the two buffers (the buffer particles
     /// and the fluid beside the interfaces).
     buffer_candidates: Vec<u32>,
@@ -460,6 +476,12 @@ impl<K: Kernel> FluidSolver<K> {
     /// fluid–wall pair forces).
     pub fn body_forces(&self) -> &[[f64; 2]] {
         &self.state.body_force
+    }
+    /// Viscous (no-slip) part of [`Self::body_forces`] at the last step [N/m]; the pressure part
+    /// is the difference. Empty before the first step; not part of the checkpoint, so also
+    /// empty right after a restore.
+    pub fn body_forces_viscous(&self) -> &[[f64; 2]] {
+        &self.scratch.body_force_viscous
     }
     /// Σ of [`Self::body_forces`] over the bodies with `track_force` (cylinder + plate in the
     /// Turek–Hron scenes: the benchmark's drag and lift) [N/m], summed in body order.
@@ -945,18 +967,31 @@ impl<K: Kernel> FluidSolver<K> {
             .map(|&b| self.bodies[b as usize].track_force)
             .collect();
         let mut wf = std::mem::take(&mut self.state.wall_force);
+        let mut wv = std::mem::take(&mut self.scratch.wall_force_viscous);
         wf.resize(self.state.wall_pos.len(), [0.0; 2]);
-        self.view().wall_forces(&tracked, &mut wf);
+        wv.resize(self.state.wall_pos.len(), [0.0; 2]);
+        self.view().wall_forces(&tracked, &mut wf, &mut wv);
         self.state.wall_force = wf;
+        self.scratch.wall_force_viscous = wv;
         // the sums are serial: the other workers spin through them, so the kick finds them awake
         serial_with_workers_awake(|| {
             let mut bf = vec![[0.0; 2]; self.bodies.len()];
-            for (k, f) in self.state.wall_force.iter().enumerate() {
+            let mut bv = vec![[0.0; 2]; self.bodies.len()];
+            for (k, (f, fv)) in self
+                .state
+                .wall_force
+                .iter()
+                .zip(&self.scratch.wall_force_viscous)
+                .enumerate()
+            {
                 let b = self.state.wall_body[k] as usize;
                 bf[b][0] += f[0];
                 bf[b][1] += f[1];
+                bv[b][0] += fv[0];
+                bv[b][1] += fv[1];
             }
             self.state.body_force = bf;
+            self.scratch.body_force_viscous = bv;
             if let Some(accu) = self.accumulator.as_mut() {
                 accu.duration += dt;
                 for (k, f) in self.state.wall_force.iter().enumerate() {
@@ -1202,25 +1237,30 @@ impl<K: Kernel> FluidSolver<K> {
     }
 
     /// Evaluate the momentum pass on the current state without advancing: per-particle fluid
-    /// forces m a (gravity excluded) and the forces on every boundary particle. For tests of
-    /// conservation.
-    pub fn evaluate_forces(&mut self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    /// forces m a (gravity excluded), the forces on every boundary particle, and their viscous
+    /// parts. For tests of conservation and of the force split.
+    pub fn evaluate_forces(&mut self) -> EvaluatedForces {
         self.update_pressure_and_volume();
         let n = self.state.pos.len();
         let mut acc = vec![[0.0; 2]; n];
         let all = vec![true; self.state.wall_pos.len()];
         let mut wf = vec![[0.0; 2]; self.state.wall_pos.len()];
+        let mut wv = vec![[0.0; 2]; self.state.wall_pos.len()];
         let g = self.params.gravity;
         let m = self.mass;
         self.pool.install(|| {
             self.view().momentum(&mut acc);
-            self.view().wall_forces(&all, &mut wf);
+            self.view().wall_forces(&all, &mut wf, &mut wv);
         });
-        let f = acc
+        let fluid = acc
             .iter()
             .map(|a| [m * (a[0] - g[0]), m * (a[1] - g[1])])
             .collect();
-        (f, wf)
+        EvaluatedForces {
+            fluid,
+            wall: wf,
+            wall_viscous: wv,
+        }
     }
 
     /// Mutable access to the moving particles' velocities (tests and initial conditions).

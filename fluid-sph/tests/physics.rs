@@ -2,7 +2,7 @@
 
 use fluid_sph::FluidSolver;
 use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
-use fluid_sph::params::{FluidParams, ShiftingParams};
+use fluid_sph::params::{FluidParams, ShiftingParams, WallViscosity};
 use fluid_sph::scene::{ParticleKind, Scene};
 
 fn rng(seed: &mut u64) -> f64 {
@@ -49,7 +49,8 @@ fn pair_forces_sum_to_zero() {
         *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
     }
     let mut solver = FluidSolver::new(scene, params).unwrap();
-    let (ff, wf) = solver.evaluate_forces();
+    let forces = solver.evaluate_forces();
+    let (ff, wf) = (forces.fluid, forces.wall);
     let mut sum = [0.0; 2];
     let mut mag = 0.0;
     for f in ff.iter().chain(&wf) {
@@ -66,6 +67,58 @@ fn pair_forces_sum_to_zero() {
         sum[0].abs() < 1e-13 * mag && sum[1].abs() < 1e-13 * mag,
         "Σ f = {sum:?}, Σ|f| = {mag}"
     );
+}
+
+/// The viscous part of the wall forces is what the no-slip term adds: on the same disordered
+/// state, the wall forces with no-slip walls minus those with free-slip walls equal the no-slip
+/// run's viscous part, particle by particle, and a free-slip wall has no viscous part.
+#[test]
+fn wall_force_viscous_part_is_the_no_slip_term() {
+    let no_slip = FluidParams {
+        dx: 0.01,
+        nu: 1e-2,
+        ..FluidParams::default()
+    };
+    let free_slip = FluidParams {
+        wall_viscosity: WallViscosity::FreeSlip,
+        ..no_slip.clone()
+    };
+    let mut scene = closed_box(0.2, 0.1, &no_slip);
+    let mut seed = 11;
+    for (p, (v, r)) in scene
+        .pos
+        .iter_mut()
+        .zip(scene.vel.iter_mut().zip(scene.rho.iter_mut()))
+    {
+        p[0] += 0.3 * no_slip.dx * rng(&mut seed);
+        p[1] += 0.3 * no_slip.dx * rng(&mut seed);
+        *v = [rng(&mut seed), rng(&mut seed)];
+        *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
+    }
+    let a = FluidSolver::new(scene.clone(), no_slip)
+        .unwrap()
+        .evaluate_forces();
+    let b = FluidSolver::new(scene, free_slip)
+        .unwrap()
+        .evaluate_forces();
+    let scale: f64 =
+        a.wall.iter().map(|f| f[0].abs() + f[1].abs()).sum::<f64>() / a.wall.len() as f64;
+    let viscous: f64 = a.wall_viscous.iter().map(|f| f[0].abs() + f[1].abs()).sum();
+    assert!(
+        viscous > 1e-2 * scale,
+        "the no-slip walls must carry a viscous force: {viscous}"
+    );
+    for k in 0..a.wall.len() {
+        for d in 0..2 {
+            let difference = a.wall[k][d] - b.wall[k][d];
+            assert!(
+                (difference - a.wall_viscous[k][d]).abs() < 1e-12 * scale,
+                "boundary particle {k}, component {d}: no-slip − free-slip = {difference}, viscous part {}",
+                a.wall_viscous[k][d]
+            );
+            assert_eq!(b.wall_viscous[k][d], 0.0, "free slip has no viscous part");
+        }
+    }
 }
 
 /// Still fluid in a closed box without gravity stays still (from a disordered start the
