@@ -55,6 +55,9 @@ pub struct Coefficients {
     pub laplacian_normalisation: bool,
     /// Normalise the pressure term by the kernel's first moment (see [`View::continuity`]).
     pub gradient_normalisation: bool,
+    /// Dummy particles carry their own Shepard-averaged pressure and no-slip velocity
+    /// ([`View::wall_shepard`]) instead of the pairwise state of [`crate::dummy_walls`].
+    pub shepard_walls: bool,
 }
 
 /// Read-only view of the particle state for one pass.
@@ -95,6 +98,11 @@ pub struct View<'a, K: Kernel> {
     pub wall_acc: &'a [[f64; 2]],
     /// Boundary volumes.
     pub wall_vol: &'a [f64],
+    /// Shepard-averaged dummy pressures (empty unless `c.shepard_walls`).
+    pub wall_p: &'a [f64],
+    /// Shepard-extrapolated no-slip dummy velocities 2 v_k − v̄_k (empty unless
+    /// `c.shepard_walls`).
+    pub wall_v_no_slip: &'a [[f64; 2]],
 }
 
 /// Particles per rayon task in the pair passes: from `MIN_LEN` to `MAX_LEN`, 15–60 µs of work
@@ -199,14 +207,16 @@ impl<K: Kernel> View<'_, K> {
         let pi = self.p[i];
         let rhoi = self.rho[i];
         let g = self.kernel.grad_factor(r2.sqrt());
-        let pk = dummy_walls::wall_pressure(pi, rhoi, c.gravity, self.wall_acc[k], rik);
+        let pk = if c.shepard_walls {
+            self.wall_p[k]
+        } else {
+            dummy_walls::wall_pressure(pi, rhoi, c.gravity, self.wall_acc[k], rik)
+        };
         let f = self.grad_norm[i] * pressure_pair(pi, pk, tic);
         let (kappa, dv) = if c.no_slip {
-            let vi = self.vel[i];
-            let vk = self.wall_vel[k];
             (
                 self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2),
-                [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])],
+                self.no_slip_jump(i, k),
             )
         } else {
             (0.0, [0.0; 2])
@@ -222,11 +232,68 @@ impl<K: Kernel> View<'_, K> {
             return [0.0; 2];
         }
         let g = self.kernel.grad_factor(r2.sqrt());
-        let vi = self.vel[i];
-        let vk = self.wall_vel[k];
         let kappa = self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
-        let dv = [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])];
+        let dv = self.no_slip_jump(i, k);
         dummy_walls::pair_force(v_i * self.wall_vol[k], g, 0.0, rik, kappa, dv)
+    }
+
+    /// Velocity jump v_i − ṽ_k of a fluid–wall pair in the viscous term: 2(v_i − v_k) with the
+    /// pairwise mirror, v_i − (2 v_k − v̄_k) with Shepard walls.
+    #[inline(always)]
+    fn no_slip_jump(&self, i: usize, k: usize) -> [f64; 2] {
+        let vi = self.vel[i];
+        if self.c.shepard_walls {
+            let vk = self.wall_v_no_slip[k];
+            [vi[0] - vk[0], vi[1] - vk[1]]
+        } else {
+            let vk = self.wall_vel[k];
+            [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])]
+        }
+    }
+
+    /// Shepard-averaged state of every dummy particle k (Adami, Hu & Adams 2012, eqs. 27–28 and
+    /// 22): with w_kf = W(|r_k − r_f|) over the moving particles f in its support,
+    /// p_k = Σ_f [p_f + ρ_f (g − a_k)·(r_k − r_f)] w_kf / Σ_f w_kf and
+    /// ṽ_k = 2 v_k − Σ_f v_f w_kf / Σ_f w_kf. A dummy particle with no fluid in its support
+    /// gets p_k = 0 and ṽ_k = v_k (no pair uses it).
+    pub fn wall_shepard(&self, p_out: &mut [f64], v_out: &mut [[f64; 2]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        let g = self.c.gravity;
+        p_out
+            .par_iter_mut()
+            .zip(v_out.par_iter_mut())
+            .with_min_len(64)
+            .with_max_len(256)
+            .enumerate()
+            .for_each(|(k, (pk, vk))| {
+                let xk = self.wall_pos[k];
+                let ak = self.wall_acc[k];
+                let ga = [g[0] - ak[0], g[1] - ak[1]];
+                let (mut sw, mut sp) = (0.0, 0.0);
+                let mut sv = [0.0; 2];
+                for r in self.cells.ranges_at(xk).as_slice() {
+                    for f in r.start as usize..r.end as usize {
+                        // r_kf = x_k − x_f, with the periodic shift as the pair passes form it
+                        let rkf = [(xk[0] - r.shift_x) - self.pos[f][0], xk[1] - self.pos[f][1]];
+                        let r2 = rkf[0] * rkf[0] + rkf[1] * rkf[1];
+                        if r2 < support2 {
+                            let w = self.kernel.w(r2.sqrt());
+                            sw += w;
+                            sp += w * (self.p[f] + self.rho[f] * (ga[0] * rkf[0] + ga[1] * rkf[1]));
+                            sv[0] += w * self.vel[f][0];
+                            sv[1] += w * self.vel[f][1];
+                        }
+                    }
+                }
+                let v_wall = self.wall_vel[k];
+                if sw > 0.0 {
+                    *pk = sp / sw;
+                    *vk = [2.0 * v_wall[0] - sv[0] / sw, 2.0 * v_wall[1] - sv[1] / sw];
+                } else {
+                    *pk = 0.0;
+                    *vk = v_wall;
+                }
+            });
     }
 
     /// Body pass: force on each boundary particle k with `tracked[k]`, F_k = −Σ_i f_ik over the

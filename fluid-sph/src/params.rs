@@ -69,6 +69,24 @@ pub enum WallViscosity {
     FreeSlip,
 }
 
+/// Where a dummy wall particle's pressure and no-slip velocity come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallExtrapolation {
+    /// Per fluid–wall pair, from the fluid particle's own state (`crate::dummy_walls`):
+    /// p_ik = p_i + ρ_i (g − a_k)·(r_k − r_i), ṽ_k = 2 v_k − v_i. The two sides of a thin plate
+    /// never mix at any Δx.
+    #[default]
+    Pairwise,
+    /// Adami, Hu & Adams (2012) as published: one state per dummy particle k, the Shepard
+    /// average over the fluid particles f in its support,
+    /// p_k = Σ_f [p_f + ρ_f (g − a_k)·(r_k − r_f)] W_kf / Σ_f W_kf and
+    /// ṽ_k = 2 v_k − Σ_f v_f W_kf / Σ_f W_kf. A dummy particle of a thin plate sees the fluid on
+    /// both sides when t + 2δ < 4h (δ: the fluid's distance from the faces), so the plate must
+    /// be at least 4h − Δx thick (refused otherwise).
+    Shepard,
+}
+
 /// Numerical parameters of the δ+-SPH fluid. `Default` gives the documented defaults for a
 /// Turek–Hron-like channel with Ū = 1 m/s; `sound_speed` and `u_ref` must be set per case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,6 +121,9 @@ pub struct FluidParams {
     pub shifting: Option<ShiftingParams>,
     /// Wall no-slip treatment in the viscous term, default `Mirror`.
     pub wall_viscosity: WallViscosity,
+    /// Dummy-particle state per pair or per particle, default `Pairwise`.
+    #[serde(default)]
+    pub wall_extrapolation: WallExtrapolation,
     /// Use the mirrored dummy velocity 2 v_wall − v_i in the wall term of continuity (as
     /// SPHinXsys does), which doubles the compression of a particle approaching a wall; default
     /// false (measured: it raises the CFD2 drag at Δx = 0.01 from 138.7 N to 157.1 N, +13 %).
@@ -149,6 +170,7 @@ impl Default for FluidParams {
             tensile_instability_control: true,
             shifting: Some(ShiftingParams::default()),
             wall_viscosity: WallViscosity::Mirror,
+            wall_extrapolation: WallExtrapolation::Pairwise,
             mirror_wall_continuity: false,
             non_reflecting_outlet: true,
             viscosity_eta: 0.01,

@@ -4,7 +4,7 @@
 
 use crate::SphError;
 use crate::geometry::{BodyMotion, ChannelEnds, ChannelGeometry, ParabolicInflow, Shape};
-use crate::params::FluidParams;
+use crate::params::{FluidParams, WallExtrapolation};
 use serde::Serialize;
 
 /// Role of a moving particle.
@@ -187,6 +187,29 @@ impl Scene {
                     2.0 * h,
                     p.thickness + dx
                 )));
+            }
+            if params.wall_extrapolation == WallExtrapolation::Shepard
+                && let Some(Shape::Rect { min, max }) = geom.plate_rect()
+            {
+                // the plate's dummy rows y_j = (j + ½)Δx: the innermost one, m = min_j
+                // max(y_j − y_min, y_max − y_j) from the farther face, must stay beyond the
+                // support of fluid a quarter spacing off that face
+                let m = ((min[1] / dx).floor() as i64..(max[1] / dx).ceil() as i64)
+                    .map(|j| lattice(j, dx))
+                    .filter(|&y| y > min[1] && y < max[1])
+                    .map(|y| (y - min[1]).max(max[1] - y))
+                    .fold(f64::INFINITY, f64::min);
+                if m + 0.25 * dx < 2.0 * h {
+                    return Err(SphError::Setup(format!(
+                        "wall_extrapolation = shepard averages each dummy particle over the fluid \
+                         within 2h = {:.4} m; the plate's innermost dummy row is {:.4} m from its \
+                         farther face, so it would average the fluid of both sides (needs \
+                         2h ≤ that + Δx/4); refine Δx, lower h/Δx or use the pairwise \
+                         extrapolation",
+                        2.0 * h,
+                        m
+                    )));
+                }
             }
             if let Some(r) = geom.plate_rect() {
                 obstacles.push(r);

@@ -17,7 +17,7 @@ use crate::cell_list::{CellList, DROP, Grid, permute};
 use crate::delta_plus_sph::{Coefficients, View};
 use crate::geometry::BodyMotion;
 use crate::kernel::Kernel;
-use crate::params::{DensityDiffusion, FluidParams, WallViscosity};
+use crate::params::{DensityDiffusion, FluidParams, WallExtrapolation, WallViscosity};
 use crate::particle_shifting;
 use crate::scene::{BodyInfo, Confinement, OpenBoundary, ParticleKind, Scene};
 use crate::time_step::TimeStepLimits;
@@ -112,6 +112,10 @@ struct Scratch {
     wall_normal: Vec<[f64; 2]>,
     /// Viscous part of the force on each boundary particle at the last step [N/m].
     wall_force_viscous: Vec<[f64; 2]>,
+    /// Shepard-averaged dummy pressures [Pa] (with `WallExtrapolation::Shepard`).
+    wall_p: Vec<f64>,
+    /// Shepard-extrapolated no-slip dummy velocities [m/s] (with `WallExtrapolation::Shepard`).
+    wall_v_no_slip: Vec<[f64; 2]>,
     /// Viscous part of the force on each body at the last step [N/m] (zero for bodies whose
     /// force is not tracked).
     body_force_viscous: Vec<[f64; 2]>,
@@ -350,6 +354,7 @@ impl<K: Kernel> FluidSolver<K> {
             },
             laplacian_normalisation: params.laplacian_normalisation,
             gradient_normalisation: params.gradient_normalisation,
+            shepard_walls: params.wall_extrapolation == WallExtrapolation::Shepard,
         };
         // bodies are contiguous in the scene's boundary list
         let mut body_ranges = vec![0..0; scene.bodies.len()];
@@ -881,6 +886,8 @@ impl<K: Kernel> FluidSolver<K> {
             wall_vel: &st.wall_vel,
             wall_acc: &st.wall_acc,
             wall_vol: &st.wall_vol,
+            wall_p: &self.scratch.wall_p,
+            wall_v_no_slip: &self.scratch.wall_v_no_slip,
         }
     }
 
@@ -901,6 +908,16 @@ impl<K: Kernel> FluidSolver<K> {
                 *p = c0sq * (r - rho0);
                 *v = m / r;
             });
+        if self.coeffs.shepard_walls {
+            let nw = self.state.wall_pos.len();
+            let mut wp = std::mem::take(&mut self.scratch.wall_p);
+            let mut wv = std::mem::take(&mut self.scratch.wall_v_no_slip);
+            wp.resize(nw, 0.0);
+            wv.resize(nw, [0.0; 2]);
+            self.view().wall_shepard(&mut wp, &mut wv);
+            self.scratch.wall_p = wp;
+            self.scratch.wall_v_no_slip = wv;
+        }
     }
 
     /// One step of size `dt` [s].

@@ -2,7 +2,7 @@
 
 use fluid_sph::FluidSolver;
 use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
-use fluid_sph::params::{FluidParams, ShiftingParams, WallViscosity};
+use fluid_sph::params::{FluidParams, ShiftingParams, WallExtrapolation, WallViscosity};
 use fluid_sph::scene::{ParticleKind, Scene};
 
 fn rng(seed: &mut u64) -> f64 {
@@ -144,9 +144,20 @@ fn still_box_without_gravity() {
 /// slow spurious near-wall drift, see docs/validation.md): after the start-up acoustic transient
 /// has decayed (2 s ≈ 140 acoustic crossings) the spurious velocities are below 0.5 % of √(gH),
 /// no particle approached the bottom closer than Δx/4, and the bottom pressure is ρ0 g H within
-/// 3 %.
+/// 3 %. With either dummy-wall extrapolation.
 #[test]
 fn hydrostatic_box_stays_still() {
+    check_hydrostatic(WallExtrapolation::Pairwise);
+}
+
+/// As [`hydrostatic_box_stays_still`] with Adami's Shepard-averaged dummy pressure, whose
+/// hydrostatic term ρ_f g·(r_k − r_f) must carry the right sign to hold the column up.
+#[test]
+fn hydrostatic_box_stays_still_with_shepard_walls() {
+    check_hydrostatic(WallExtrapolation::Shepard);
+}
+
+fn check_hydrostatic(wall_extrapolation: WallExtrapolation) {
     let g: f64 = 9.81;
     let height: f64 = 0.2;
     let params = FluidParams {
@@ -156,6 +167,7 @@ fn hydrostatic_box_stays_still() {
         gravity: [0.0, -g],
         density_diffusion: fluid_sph::params::DensityDiffusion::Antuono { delta: 0.1 },
         shifting: None,
+        wall_extrapolation,
         ..FluidParams::default()
     };
     let mut scene = closed_box(0.2, height, &params);
@@ -187,6 +199,16 @@ fn hydrostatic_box_stays_still() {
 /// u(y) = g y (H − y)/(2ν) within 2 % of its peak.
 #[test]
 fn poiseuille_profile() {
+    check_poiseuille(WallExtrapolation::Pairwise);
+}
+
+/// As [`poiseuille_profile`] with Adami's Shepard-extrapolated no-slip velocity.
+#[test]
+fn poiseuille_profile_with_shepard_walls() {
+    check_poiseuille(WallExtrapolation::Shepard);
+}
+
+fn check_poiseuille(wall_extrapolation: WallExtrapolation) {
     let height = 1.0;
     let nu = 0.1;
     let u_max = 1.0;
@@ -199,6 +221,7 @@ fn poiseuille_profile() {
         sound_speed: 10.0 * u_max,
         gravity: [g, 0.0],
         shifting: Some(ShiftingParams::default()),
+        wall_extrapolation,
         ..FluidParams::default()
     };
     let geom = ChannelGeometry {
@@ -231,4 +254,34 @@ fn poiseuille_profile() {
     }
     eprintln!("worst Poiseuille error {worst:.4} of u_max");
     assert!(worst < 0.02, "worst profile error {worst} of u_max");
+}
+
+/// Shepard-averaged walls are refused where a plate dummy particle would average the fluid of
+/// both sides (Δx = 0.01: two rows, the inner one 1.5 Δx from the farther face, against
+/// 2h = 2.6 Δx), and accepted at Δx = 0.005 (four rows, 2.5 Δx); the pairwise walls take both.
+#[test]
+fn shepard_walls_refuse_a_plate_whose_sides_they_would_mix() {
+    let geom = ChannelGeometry::turek_hron(1.0, true);
+    for (dx, wall_extrapolation, ok) in [
+        (0.01, WallExtrapolation::Shepard, false),
+        (0.005, WallExtrapolation::Shepard, true),
+        (0.01, WallExtrapolation::Pairwise, true),
+    ] {
+        let params = FluidParams {
+            dx,
+            wall_extrapolation,
+            ..FluidParams::default()
+        };
+        match Scene::channel(&geom, &params) {
+            Ok(_) => assert!(ok, "Δx = {dx}, {wall_extrapolation:?}: accepted"),
+            Err(e) => {
+                assert!(!ok, "Δx = {dx}, {wall_extrapolation:?}: {e}");
+                let msg = e.to_string();
+                assert!(
+                    msg.contains("wall_extrapolation") && msg.contains("both sides"),
+                    "{msg}"
+                );
+            }
+        }
+    }
 }
