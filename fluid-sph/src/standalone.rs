@@ -9,7 +9,9 @@
 //!   bodies (cylinder + plate), the exact reciprocal of the fluid–wall pair forces, **averaged
 //!   over each probe interval** (the time-weighted mean over the fluid steps since the last
 //!   row). A row is written at the first step that reaches each probe time, with that step's
-//!   time.
+//!   time. Then, for every tracked body, `NAME_drag, NAME_lift` (the force on that body alone)
+//!   and `NAME_drag_viscous, NAME_lift_viscous` (its viscous, no-slip part; the pressure part is
+//!   the difference), interval means as well ([`BODY_COLUMNS`]).
 //! * `vtk/fluid_NNNNNN.vtp` + `vtk/fluid.pvd` (velocity, pressure, density, vorticity, kind) and
 //!   `vtk/walls.vtp` + `vtk/walls.pvd` (boundary particles with their body and the force on
 //!   them) every `run.output_interval`.
@@ -19,7 +21,9 @@
 //!   moving average of `force_filter_s`, which removes the acoustic noise of the weakly
 //!   compressible fluid; the unfiltered result is kept under `fluid_sph.unfiltered`),
 //!   `fluid.particles`, `fluid.dx`, `fluid.steps`, the Featflow comparison for benchmark cases,
-//!   and a `fluid_sph` object with the numerics and the cost.
+//!   and a `fluid_sph` object with the numerics, the cost and `bodies`: per tracked body its
+//!   four force columns analysed as the totals are (steady value, or mean / amplitude /
+//!   frequency of the filtered last full period).
 //! * `log.txt`: start and end lines, and the error of a failed run.
 //!
 //! A blow-up stops the run with the time, the particle's position and the quantity, writes a
@@ -147,6 +151,11 @@ pub struct StandaloneRestart {
     pub drag: Vec<f64>,
     /// Lift at those times [N/m].
     pub lift: Vec<f64>,
+    /// `∫ (F_x, F_y, F_x viscous, F_y viscous) dt` per tracked body since the last probe row
+    /// [N s/m].
+    pub body_impulse: Vec<[f64; 4]>,
+    /// Those interval means per tracked body at the probe times `ts` [N/m].
+    pub body_series: Vec<Vec<[f64; 4]>>,
     /// Bytes of `probes.csv` written up to the checkpoint.
     pub probes_len: u64,
     /// Time of its last row [s].
@@ -338,11 +347,24 @@ fn run_inner(
     )
     .map_err(|e| fail(e.into()))?;
 
+    // tracked bodies (cylinder, plate): their forces and the viscous parts, after the points
+    let tracked: Vec<(usize, String)> = solver
+        .bodies()
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.track_force)
+        .map(|(i, b)| (i, b.name.clone()))
+        .collect();
     let probe_names: Vec<String> = case
         .run
         .probes
         .iter()
         .flat_map(|p| [format!("{}_ux", p.name), format!("{}_uy", p.name)])
+        .chain(
+            tracked
+                .iter()
+                .flat_map(|(_, name)| BODY_COLUMNS.map(|c| format!("{name}_{c}"))),
+        )
         .collect();
     let cols: Vec<&str> = probe_names.iter().map(|s| s.as_str()).collect();
     let probes_path = run_dir.file(fsi_reference::rundir::PROBES_FILE);
@@ -389,6 +411,8 @@ fn run_inner(
     let mut impulse = [0.0f64; 2];
     let mut impulse_t = 0.0;
     let (mut ts, mut drag, mut lift) = (Vec::new(), Vec::new(), Vec::new());
+    let mut body_impulse = vec![[0.0f64; 4]; tracked.len()];
+    let mut body_series: Vec<Vec<[f64; 4]>> = vec![Vec::new(); tracked.len()];
     let mut wall_before = 0.0;
     if let Some(r) = resume {
         next_probe = r.next_probe;
@@ -398,6 +422,7 @@ fn run_inner(
         impulse = r.impulse;
         impulse_t = r.impulse_t;
         (ts, drag, lift) = (r.ts, r.drag, r.lift);
+        (body_impulse, body_series) = (r.body_impulse, r.body_series);
         wall_before = r.wall_time_s;
     }
     let (t_begin, steps_begin) = (solver.time(), solver.steps());
@@ -461,6 +486,20 @@ fn run_inner(
                     let v = solver.velocity_at(p.at).unwrap_or([0.0; 2]);
                     extra.extend_from_slice(&v);
                 }
+                let body_means: Vec<[f64; 4]> = tracked
+                    .iter()
+                    .zip(&body_impulse)
+                    .map(|(&(b, _), imp)| {
+                        if impulse_t > 0.0 {
+                            imp.map(|x| x / impulse_t)
+                        } else {
+                            body_force_parts(solver, b)
+                        }
+                    })
+                    .collect();
+                for m in &body_means {
+                    extra.extend_from_slice(m);
+                }
                 probes
                     .write(
                         &ProbeRow {
@@ -477,6 +516,9 @@ fn run_inner(
                     ts.push(t);
                     drag.push(f[0]);
                     lift.push(f[1]);
+                    for (series, m) in body_series.iter_mut().zip(&body_means) {
+                        series.push(*m);
+                    }
                     if let Some(m) = steady.as_mut() {
                         let values = steady_values(m, f[0], f[1]);
                         stopped = m.push(t, &values);
@@ -484,6 +526,7 @@ fn run_inner(
                 }
                 impulse = [0.0; 2];
                 impulse_t = 0.0;
+                body_impulse.iter_mut().for_each(|i| *i = [0.0; 4]);
                 while next_probe <= t + tol {
                     next_probe += probe_interval;
                 }
@@ -530,6 +573,8 @@ fn run_inner(
                     ts: ts.clone(),
                     drag: drag.clone(),
                     lift: lift.clone(),
+                    body_impulse: body_impulse.clone(),
+                    body_series: body_series.clone(),
                     probes_len,
                     probes_last_t: probes.last_time(),
                     fluid_pvd: fluid_pvd.entries().to_vec(),
@@ -554,6 +599,12 @@ fn run_inner(
             impulse[0] += f[0] * dt;
             impulse[1] += f[1] * dt;
             impulse_t += dt;
+            for (&(b, _), imp) in tracked.iter().zip(body_impulse.iter_mut()) {
+                let parts = body_force_parts(solver, b);
+                for (i, x) in imp.iter_mut().zip(parts) {
+                    *i += x * dt;
+                }
+            }
             if opts.progress && last_progress.elapsed().as_secs_f64() > 2.0 {
                 last_progress = Instant::now();
                 let wall = start.elapsed().as_secs_f64();
@@ -621,6 +672,20 @@ fn run_inner(
             }
         }
     }
+    // per tracked body: its force and the viscous part, analysed as the totals are
+    let mut bodies = serde_json::Map::new();
+    for ((_, name), series) in tracked.iter().zip(&body_series) {
+        let mut body = serde_json::Map::new();
+        for (c, column) in BODY_COLUMNS.iter().enumerate() {
+            let y: Vec<f64> = series.iter().map(|row| row[c]).collect();
+            let value = match measure(&ts, &y, kind, opts) {
+                Ok((m, _)) => serde_json::to_value(m).unwrap_or_default(),
+                Err(e) => json!({ "error": e }),
+            };
+            body.insert((*column).to_string(), value);
+        }
+        bodies.insert(name.clone(), serde_json::Value::Object(body));
+    }
     if let Ok(table) = ReferenceTable::embedded() {
         let mut section = ReferenceSection::default();
         for q in [Quantity::Drag, Quantity::Lift] {
@@ -662,6 +727,7 @@ fn run_inner(
             "analysis_kind": match kind { Some(SignalKind::Periodic) => "periodic", _ => "steady" },
             "unfiltered": unfiltered,
             "analysis_errors": notes,
+            "bodies": bodies,
         }),
     );
     run_dir
@@ -684,6 +750,22 @@ fn run_inner(
         summary,
         steps: solver.steps(),
     })
+}
+
+/// Columns of `probes.csv` per tracked body, after its name: the fluid force on it and the
+/// viscous (no-slip) part of that force [N/m]; the pressure part is the difference.
+pub const BODY_COLUMNS: [&str; 4] = ["drag", "lift", "drag_viscous", "lift_viscous"];
+
+/// (F_x, F_y, F_x viscous, F_y viscous) on body `b` at the last step [N/m] (zeros before the
+/// first step).
+fn body_force_parts(solver: &FluidSolver, b: usize) -> [f64; 4] {
+    let f = solver.body_forces()[b];
+    let v = solver
+        .body_forces_viscous()
+        .get(b)
+        .copied()
+        .unwrap_or([0.0; 2]);
+    [f[0], f[1], v[0], v[1]]
 }
 
 /// Centred moving average of width `w` [s] on a uniformly sampled series.

@@ -42,8 +42,44 @@ fn short_cfd2_run_writes_the_run_directory() {
     let probes = std::fs::read_to_string(dir.join("probes.csv")).unwrap();
     assert!(probes.starts_with("t,ux_A,uy_A,drag,lift"));
     assert_eq!(probes.lines().count(), 1 + 6, "{probes}");
+    // per body: cylinder and plate, each with its viscous part; they add up to the totals
+    let header: Vec<&str> = probes.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (drag_c, lift_c) = (col("drag"), col("lift"));
+    let bodies = ["cylinder", "plate"];
+    for row in probes.lines().skip(2) {
+        let v: Vec<f64> = row
+            .split(',')
+            .map(|x| x.parse().unwrap_or(f64::NAN))
+            .collect();
+        let (mut sum_drag, mut sum_lift) = (0.0, 0.0);
+        for b in bodies {
+            sum_drag += v[col(&format!("{b}_drag"))];
+            sum_lift += v[col(&format!("{b}_lift"))];
+            let viscous = v[col(&format!("{b}_drag_viscous"))];
+            assert!(
+                viscous.is_finite() && viscous != 0.0,
+                "{b}: viscous drag {viscous} in {row}"
+            );
+        }
+        let scale = v[drag_c].abs() + v[lift_c].abs() + 1.0;
+        assert!(
+            (sum_drag - v[drag_c]).abs() < 1e-9 * scale
+                && (sum_lift - v[lift_c]).abs() < 1e-9 * scale,
+            "bodies {sum_drag}, {sum_lift} against totals in {row}"
+        );
+    }
     let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     assert!(!json.contains("NaN") && json.contains("\"fluid\""));
+    let summary: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let per_body: f64 = bodies
+        .iter()
+        .map(|b| summary["fluid_sph"]["bodies"][b]["drag"].as_f64().expect(b))
+        .sum();
+    assert!(
+        (per_body - drag).abs() < 1e-9 * drag.abs(),
+        "summary: bodies' drag {per_body} against the total {drag}"
+    );
     for f in [
         "fluid.pvd",
         "walls.pvd",

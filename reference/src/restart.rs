@@ -31,8 +31,9 @@ use serde::de::DeserializeOwned;
 
 /// Version of the container and of the states inside it. Bump on any change of a serialized
 /// state type.
-/// (2: the coupler state carries the run's timing totals, session 6.)
-pub const FORMAT_VERSION: u32 = 2;
+/// (2: the coupler state carries the run's timing totals, session 6; 3: a standalone fluid
+/// run's state carries the per-body force impulses and series, session 14.)
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: [u8; 8] = *b"FSIRSTRT";
 const HEADER_LEN: usize = 56;
