@@ -96,7 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if info.t >= next {
             write!(out, "{:.6}", info.t)?;
             for a in &acc {
-                write!(out, ",{:.4}", a / dur)?;
+                write!(out, ",{}", a / dur)?;
             }
             writeln!(out)?;
             acc.iter_mut().for_each(|a| *a = 0.0);
