@@ -89,7 +89,11 @@ impl Case {
                 fmt_num(f.resolved_sound_speed()),
                 fmt_num(f.density_diffusion),
                 fmt_num(f.cfl),
-                if f.shifting { "on" } else { "off" }
+                match (f.shifting, f.shifting_at_walls) {
+                    (false, _) => "off",
+                    (true, crate::ShiftingAtWalls::Full) => "on",
+                    (true, crate::ShiftingAtWalls::Tangential) => "on (tangential at walls)",
+                }
             ));
         }
 

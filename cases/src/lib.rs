@@ -47,6 +47,7 @@
 //! density_diffusion = 0.1            # delta (default 0.1)
 //! cfl = 0.25                         # dt = cfl h / c0 (default 0.25)
 //! shifting = true                    # particle shifting (default true)
+//! shifting_at_walls = "full"         # "full" (default) | "tangential": normal shift removed beside walls
 //! inflow = "parabolic"               # the only profile (default)
 //!
 //! [solid]                            # material of an elastic plate
@@ -144,8 +145,8 @@ pub use error::CaseError;
 pub use format::{fmt_num, fmt_si};
 pub use schema::{
     Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, InterfaceVelocity, Plate,
-    PlateModel, Predictor, Probe, Run, Scheme, Solid, SolidModel, SolidSph, SteadyQuantity,
-    SteadyStop,
+    PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, SolidModel, SolidSph,
+    SteadyQuantity, SteadyStop,
 };
 pub use validate::{
     H_OVER_DX_RANGE, MIN_CHANNEL_SPACINGS, MIN_PLATE_SPACINGS, WALL_CLEARANCE_SPACINGS,

@@ -137,9 +137,34 @@ pub struct Fluid {
     /// `shifting`, default true: δ+-SPH particle shifting.
     #[serde(default = "default_true")]
     pub shifting: bool,
+    /// `shifting_at_walls`, default `"full"`: `"full"` shifts beside walls as everywhere else;
+    /// `"tangential"` removes the wall-normal component of the shift within the support of a
+    /// wall (fluid-sph `ShiftingParams::tangential_at_walls`; measured in
+    /// fluid-sph/docs/validation.md, session 14). Left out of the written case when `"full"`,
+    /// so the case hash of earlier runs stays.
+    #[serde(default, skip_serializing_if = "ShiftingAtWalls::is_full")]
+    pub shifting_at_walls: ShiftingAtWalls,
     /// `inflow`, default `"parabolic"`: inflow profile (the only one for now).
     #[serde(default)]
     pub inflow: Inflow,
+}
+
+/// `fluid.shifting_at_walls`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShiftingAtWalls {
+    /// The same shift beside walls as in the bulk.
+    #[default]
+    Full,
+    /// Beside walls, only the component of the shift along the wall.
+    Tangential,
+}
+
+impl ShiftingAtWalls {
+    /// The default (`"full"`), which the written case leaves out.
+    pub fn is_full(&self) -> bool {
+        *self == ShiftingAtWalls::Full
+    }
 }
 
 /// `fluid.inflow`.

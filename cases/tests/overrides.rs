@@ -203,3 +203,24 @@ fn sound_speed_default_follows_an_overridden_inflow() {
     case.apply_override("fluid.sound_speed=40").unwrap();
     assert_eq!(case.derived().sound_speed, Some(40.0));
 }
+
+#[test]
+fn shifting_at_walls_is_full_by_default_and_left_out_of_the_written_case() {
+    let mut case = fsi();
+    assert_eq!(
+        case.fluid.as_ref().unwrap().shifting_at_walls,
+        fsi_cases::ShiftingAtWalls::Full
+    );
+    let before = case.to_toml_string();
+    assert!(!before.contains("shifting_at_walls"), "{before}");
+    case.apply_override("fluid.shifting_at_walls=tangential")
+        .unwrap();
+    assert_eq!(
+        case.fluid.as_ref().unwrap().shifting_at_walls,
+        fsi_cases::ShiftingAtWalls::Tangential
+    );
+    assert!(case.to_toml_string().contains("shifting_at_walls = \"tangential\""));
+    let msg = rejected("fluid.shifting_at_walls=normal");
+    assert!(msg.contains("unknown variant `normal`"), "{msg}");
+    assert!(msg.contains("`full` or `tangential`"), "{msg}");
+}

@@ -75,7 +75,32 @@ pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
     };
     if !f.shifting {
         p.shifting = None;
+    } else if let Some(s) = p.shifting.as_mut() {
+        s.tangential_at_walls = f.shifting_at_walls == fsi_cases::ShiftingAtWalls::Tangential;
     }
     p.validate()?;
     Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `fluid.shifting_at_walls` reaches the shifting parameters; `shifting = false` still
+    /// switches the shifting off whatever it says.
+    #[test]
+    fn shifting_at_walls_reaches_the_shifting_parameters() {
+        let path = fsi_cases::bundled_case_path("cfd2");
+        let tangential = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            let case = fsi_cases::Case::load(&path, &sets).unwrap();
+            params_from_case(&case).unwrap().shifting.map(|s| s.tangential_at_walls)
+        };
+        assert_eq!(tangential(&[]), Some(false));
+        assert_eq!(tangential(&["fluid.shifting_at_walls=tangential"]), Some(true));
+        assert_eq!(
+            tangential(&["fluid.shifting_at_walls=tangential", "fluid.shifting=false"]),
+            None
+        );
+    }
 }
