@@ -219,7 +219,10 @@ fn shifting_at_walls_is_full_by_default_and_left_out_of_the_written_case() {
         case.fluid.as_ref().unwrap().shifting_at_walls,
         fsi_cases::ShiftingAtWalls::Tangential
     );
-    assert!(case.to_toml_string().contains("shifting_at_walls = \"tangential\""));
+    assert!(
+        case.to_toml_string()
+            .contains("shifting_at_walls = \"tangential\"")
+    );
     let msg = rejected("fluid.shifting_at_walls=normal");
     assert!(msg.contains("unknown variant `normal`"), "{msg}");
     assert!(msg.contains("`full` or `tangential`"), "{msg}");

@@ -94,10 +94,16 @@ mod tests {
         let tangential = |sets: &[&str]| {
             let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
             let case = fsi_cases::Case::load(&path, &sets).unwrap();
-            params_from_case(&case).unwrap().shifting.map(|s| s.tangential_at_walls)
+            params_from_case(&case)
+                .unwrap()
+                .shifting
+                .map(|s| s.tangential_at_walls)
         };
         assert_eq!(tangential(&[]), Some(false));
-        assert_eq!(tangential(&["fluid.shifting_at_walls=tangential"]), Some(true));
+        assert_eq!(
+            tangential(&["fluid.shifting_at_walls=tangential"]),
+            Some(true)
+        );
         assert_eq!(
             tangential(&["fluid.shifting_at_walls=tangential", "fluid.shifting=false"]),
             None
