@@ -25,6 +25,24 @@ fn closed_box(width: f64, height: f64, params: &FluidParams) -> Scene {
     Scene::channel(&geom, params).unwrap()
 }
 
+/// A 0.2 × 0.1 m closed box whose particles are displaced by up to 0.15 Δx, with random
+/// velocities (±0.5 m/s) and densities (±0.5 %), from `seed`.
+fn disordered_box(params: &FluidParams, seed: u64) -> Scene {
+    let mut scene = closed_box(0.2, 0.1, params);
+    let mut seed = seed;
+    for (p, (v, r)) in scene
+        .pos
+        .iter_mut()
+        .zip(scene.vel.iter_mut().zip(scene.rho.iter_mut()))
+    {
+        p[0] += 0.3 * params.dx * rng(&mut seed);
+        p[1] += 0.3 * params.dx * rng(&mut seed);
+        *v = [rng(&mut seed), rng(&mut seed)];
+        *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
+    }
+    scene
+}
+
 /// Σ of all pair forces (fluid–fluid and fluid–wall, pressure + viscous) vanishes to round-off
 /// on a disordered particle set with random velocities and densities (TIC off: it is the only
 /// non-conservative term, by design).
@@ -36,18 +54,7 @@ fn pair_forces_sum_to_zero() {
         nu: 1e-2,
         ..FluidParams::default()
     };
-    let mut scene = closed_box(0.2, 0.1, &params);
-    let mut seed = 3;
-    for (p, (v, r)) in scene
-        .pos
-        .iter_mut()
-        .zip(scene.vel.iter_mut().zip(scene.rho.iter_mut()))
-    {
-        p[0] += 0.3 * params.dx * rng(&mut seed);
-        p[1] += 0.3 * params.dx * rng(&mut seed);
-        *v = [rng(&mut seed), rng(&mut seed)];
-        *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
-    }
+    let scene = disordered_box(&params, 3);
     let mut solver = FluidSolver::new(scene, params).unwrap();
     let forces = solver.evaluate_forces();
     let (ff, wf) = (forces.fluid, forces.wall);
@@ -83,18 +90,7 @@ fn wall_force_viscous_part_is_the_no_slip_term() {
         wall_viscosity: WallViscosity::FreeSlip,
         ..no_slip.clone()
     };
-    let mut scene = closed_box(0.2, 0.1, &no_slip);
-    let mut seed = 11;
-    for (p, (v, r)) in scene
-        .pos
-        .iter_mut()
-        .zip(scene.vel.iter_mut().zip(scene.rho.iter_mut()))
-    {
-        p[0] += 0.3 * no_slip.dx * rng(&mut seed);
-        p[1] += 0.3 * no_slip.dx * rng(&mut seed);
-        *v = [rng(&mut seed), rng(&mut seed)];
-        *r = 1000.0 * (1.0 + 0.01 * rng(&mut seed));
-    }
+    let scene = disordered_box(&no_slip, 11);
     let a = FluidSolver::new(scene.clone(), no_slip)
         .unwrap()
         .evaluate_forces();
