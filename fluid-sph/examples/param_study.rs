@@ -54,13 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     eprintln!("{}", serde_json::to_string(&params)?);
     let mut fluid = FluidSolver::new(Scene::channel(&geom, &params)?, params)?;
     let mut out = std::io::BufWriter::new(std::fs::File::create(&a[2])?);
-    let tracked: Vec<(usize, String)> = fluid
-        .bodies()
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| b.track_force)
-        .map(|(i, b)| (i, b.name.clone()))
-        .collect();
+    let tracked = fluid.tracked_bodies();
     write!(out, "t,drag,lift")?;
     for (_, name) in &tracked {
         write!(

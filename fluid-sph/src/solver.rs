@@ -482,6 +482,15 @@ impl<K: Kernel> FluidSolver<K> {
     pub fn body_forces(&self) -> &[[f64; 2]] {
         &self.state.body_force
     }
+    /// Index and name of every body whose force is tracked (cylinder, plate), in body order.
+    pub fn tracked_bodies(&self) -> Vec<(usize, String)> {
+        self.bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.track_force)
+            .map(|(i, b)| (i, b.name.clone()))
+            .collect()
+    }
     /// Viscous (no-slip) part of [`Self::body_forces`] at the last step [N/m]; the pressure part
     /// is the difference. Empty before the first step; not part of the checkpoint, so also
     /// empty right after a restore.

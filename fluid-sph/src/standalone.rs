@@ -348,13 +348,7 @@ fn run_inner(
     .map_err(|e| fail(e.into()))?;
 
     // tracked bodies (cylinder, plate): their forces and the viscous parts, after the points
-    let tracked: Vec<(usize, String)> = solver
-        .bodies()
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| b.track_force)
-        .map(|(i, b)| (i, b.name.clone()))
-        .collect();
+    let tracked = solver.tracked_bodies();
     let probe_names: Vec<String> = case
         .run
         .probes
