@@ -126,6 +126,29 @@ fn add_gradient_moments(m: &mut [[f64; 2]; 2], b: &mut [f64; 2], d: [f64; 2], w:
     b[1] += drho * w * d[1];
 }
 
+/// The per-particle outputs of pass B ([`View::continuity`]), one slice each over the moving
+/// particles.
+pub struct ContinuityOutputs<'a> {
+    /// dρ/dt [kg/m³/s].
+    pub drho: &'a mut [f64],
+    /// Shifting sums S_i [1/m].
+    pub shift_sum: &'a mut [[f64; 2]],
+    /// Normalisation factors [b_i, c_i].
+    pub norms: &'a mut [[f64; 2]],
+    /// Wall-normal sums n_i = −Σ_k V_k ∇_iW_ik.
+    pub wall_normal: &'a mut [[f64; 2]],
+}
+
+/// One neighbour's term of the velocity gradient: G_pq += du_p d_q w with du = u_j − u_i,
+/// d = r_ij and w = V_j g_ij (so that w d = V_j ∇_iW_ij).
+#[inline(always)]
+fn add_outer(g: &mut [f64; 4], du: [f64; 2], d: [f64; 2], w: f64) {
+    g[0] += du[0] * d[0] * w;
+    g[1] += du[0] * d[1] * w;
+    g[2] += du[1] * d[0] * w;
+    g[3] += du[1] * d[1] * w;
+}
+
 impl<K: Kernel> View<'_, K> {
     #[inline(always)]
     fn cell_xy(&self, i: usize) -> (usize, usize) {
@@ -375,6 +398,67 @@ impl<K: Kernel> View<'_, K> {
             });
     }
 
+    /// Velocity gradients of the fluid particles for the shift's Taylor correction
+    /// (`ShiftingParams::velocity_correction`; a pass of its own, run only with it):
+    /// (∇u)_i = b_i Σ_j V_j (u_j − u_i) ⊗ ∇_iW_ij, stored as [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y],
+    /// where a dummy neighbour k carries the no-slip velocity of the viscous term
+    /// (u_k − u_i = −(the jump of [`Self::no_slip_jump`]); nothing with free slip) and
+    /// b_i = 2/(−Σ_j V_j g_ij r_ij²) over fluid and dummy neighbours is the first-moment
+    /// normalisation (always applied here, so that a linear field is differentiated exactly on
+    /// the lattice). Zero for buffer particles.
+    pub fn velocity_gradient(&self, out: &mut [[f64; 4]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        let c = self.c;
+        out.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .with_max_len(MAX_LEN)
+            .enumerate()
+            .for_each(|(i, o)| {
+                *o = [0.0; 4];
+                if self.kind[i] != ParticleKind::Fluid {
+                    return;
+                }
+                let xi = self.pos[i];
+                let u_i = self.vel[i];
+                let (ix, iy) = self.cell_xy(i);
+                let mut m1 = 0.0;
+                let mut g = [0.0; 4];
+                let (vel, vol) = (self.vel, self.vol);
+                self.cells.ranges(ix, iy).for_each_in_support(
+                    self.pos,
+                    xi,
+                    support2,
+                    |j, dx, dy, r2| {
+                        let w = vol[j] * self.kernel.grad_factor(r2.sqrt());
+                        m1 += w * r2;
+                        add_outer(
+                            &mut g,
+                            [vel[j][0] - u_i[0], vel[j][1] - u_i[1]],
+                            [dx, dy],
+                            w,
+                        );
+                    },
+                );
+                self.wall_cells.ranges(ix, iy).for_each_in_support(
+                    self.wall_pos,
+                    xi,
+                    support2,
+                    |k, dx, dy, r2| {
+                        let w = self.wall_vol[k] * self.kernel.grad_factor(r2.sqrt());
+                        m1 += w * r2;
+                        if c.no_slip {
+                            let jump = self.no_slip_jump(i, k);
+                            add_outer(&mut g, [-jump[0], -jump[1]], [dx, dy], w);
+                        }
+                    },
+                );
+                if m1 < 0.0 {
+                    let b = (-2.0 / m1).clamp(0.5, 2.0);
+                    *o = [b * g[0], b * g[1], b * g[2], b * g[3]];
+                }
+            });
+    }
+
     /// Pass B: dρ/dt of the fluid particles (the relative velocity includes the shift
     /// velocities of the previous step, zero unless `ShiftingParams::volume_consistent`), the
     /// wall-normal sums n_i = −Σ_k V_k ∇_iW_ik (zero
@@ -390,30 +474,13 @@ impl<K: Kernel> View<'_, K> {
     ///
     /// Pairs use ½(b_i + b_j) and ½(c_i + c_j) (wall pairs b_i, c_i), so momentum conservation
     /// and the reciprocity of wall forces are kept. Factors are 1 when switched off.
-    pub fn continuity(
-        &self,
-        grad_rho: Option<&[[f64; 2]]>,
-        drho: &mut [f64],
-        shift_sum: &mut [[f64; 2]],
-        norms: &mut [[f64; 2]],
-        wall_normal: &mut [[f64; 2]],
-    ) {
+    pub fn continuity(&self, grad_rho: Option<&[[f64; 2]]>, out: ContinuityOutputs<'_>) {
         match self.c.shifting {
-            Some((_, 4, _)) => self.continuity_with(
-                particle_shifting::Fourth,
-                grad_rho,
-                drho,
-                shift_sum,
-                norms,
-                wall_normal,
-            ),
+            Some((_, 4, _)) => self.continuity_with(particle_shifting::Fourth, grad_rho, out),
             s => self.continuity_with(
                 particle_shifting::IntegerPower(s.map_or(0, |s| s.1)),
                 grad_rho,
-                drho,
-                shift_sum,
-                norms,
-                wall_normal,
+                out,
             ),
         }
     }
@@ -423,11 +490,14 @@ impl<K: Kernel> View<'_, K> {
         &self,
         power: P,
         grad_rho: Option<&[[f64; 2]]>,
-        drho: &mut [f64],
-        shift_sum: &mut [[f64; 2]],
-        norms: &mut [[f64; 2]],
-        wall_normal: &mut [[f64; 2]],
+        out: ContinuityOutputs<'_>,
     ) {
+        let ContinuityOutputs {
+            drho,
+            shift_sum,
+            norms,
+            wall_normal,
+        } = out;
         let support2 = self.kernel.support_radius().powi(2);
         let c = self.c;
         drho.par_iter_mut()

@@ -43,6 +43,15 @@ pub struct ShiftingParams {
     /// the shifting opens gaps beside the cylinder and plate and the channel loses 7 % of its
     /// particles through the outlet in 5 s of CFD2).
     pub volume_consistent: bool,
+    /// Correct each shifted particle's velocity by the first-order Taylor expansion
+    /// u_i ← u_i + (∇u)_i·δr_i, with (∇u)_i = b_i Σ_j V_j (u_j − u_i) ⊗ ∇_iW_ij over fluid and
+    /// dummy neighbours (dummies: the no-slip velocity of the viscous term) and b_i the scalar
+    /// first-moment normalisation (Xu, Stansby & Laurence, JCP 228 (2009) 6703; Lind, Xu,
+    /// Stansby & Rogers, JCP 231 (2012) 1499). Without it a shift carries the particle's
+    /// velocity to its new place unchanged, an error δr·∇u that is largest across boundary
+    /// layers. Default false.
+    #[serde(default)]
+    pub velocity_correction: bool,
 }
 
 impl Default for ShiftingParams {
@@ -54,6 +63,7 @@ impl Default for ShiftingParams {
             max_shift_over_dx: 0.1,
             tangential_at_walls: false,
             volume_consistent: true,
+            velocity_correction: false,
         }
     }
 }
@@ -149,6 +159,11 @@ pub struct FluidParams {
     pub max_density_deviation: f64,
     /// Blow-up check: largest admissible realised Courant number (c0 + |v|)Δt/h [-], default 1.0.
     pub max_courant: f64,
+    /// Background pressure p_b added to the equation of state, p = c0²(ρ − ρ0) + p_b [Pa];
+    /// default 0. It sets the gauge of the pressure field: the continuum forces do not depend
+    /// on it, the discrete wall forces do (see docs/validation.md, "The pressure gauge").
+    #[serde(default)]
+    pub background_pressure: f64,
     /// Worker threads; 0 = all available cores. Default 0.
     pub threads: usize,
 }
@@ -174,6 +189,7 @@ impl Default for FluidParams {
             mirror_wall_continuity: false,
             non_reflecting_outlet: true,
             viscosity_eta: 0.01,
+            background_pressure: 0.0,
             laplacian_normalisation: true,
             gradient_normalisation: true,
             wall_layers: 0,

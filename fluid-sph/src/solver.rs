@@ -14,7 +14,7 @@
 use crate::SphError;
 use crate::awake_workers::serial_with_workers_awake;
 use crate::cell_list::{CellList, DROP, Grid, permute};
-use crate::delta_plus_sph::{Coefficients, View};
+use crate::delta_plus_sph::{Coefficients, ContinuityOutputs, View};
 use crate::geometry::BodyMotion;
 use crate::kernel::Kernel;
 use crate::params::{DensityDiffusion, FluidParams, WallExtrapolation, WallViscosity};
@@ -110,6 +110,9 @@ struct Scratch {
     order: Vec<u32>,
     tmp2: Vec<[f64; 2]>,
     wall_normal: Vec<[f64; 2]>,
+    /// Velocity gradients [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y] [1/s] for the shift's Taylor correction
+    /// (zero unless `ShiftingParams::velocity_correction`).
+    vel_grad: Vec<[f64; 4]>,
     /// Viscous part of the force on each boundary particle at the last step [N/m].
     wall_force_viscous: Vec<[f64; 2]>,
     /// Shepard-averaged dummy pressures [Pa] (with `WallExtrapolation::Shepard`).
@@ -506,9 +509,10 @@ impl<K: Kernel> FluidSolver<K> {
             .filter(|(b, _)| b.track_force)
             .fold([0.0; 2], |a, (_, f)| [a[0] + f[0], a[1] + f[1]])
     }
-    /// Pressure p = c0²(ρ − ρ0) [Pa].
+    /// Pressure p = c0²(ρ − ρ0) + p_b [Pa].
     pub fn pressure_of(&self, rho: f64) -> f64 {
         self.params.sound_speed * self.params.sound_speed * (rho - self.params.rho0)
+            + self.params.background_pressure
     }
     /// The kernel.
     pub fn kernel(&self) -> &K {
@@ -903,6 +907,7 @@ impl<K: Kernel> FluidSolver<K> {
     fn update_pressure_and_volume(&mut self) {
         let c0sq = self.params.sound_speed * self.params.sound_speed;
         let rho0 = self.params.rho0;
+        let p_b = self.params.background_pressure;
         let m = self.mass;
         let sc = &mut self.scratch;
         let rho = &self.state.rho;
@@ -914,7 +919,7 @@ impl<K: Kernel> FluidSolver<K> {
             .with_min_len(PARTICLE_MIN_LEN)
             .with_max_len(PARTICLE_MAX_LEN)
             .for_each(|((p, v), &r)| {
-                *p = c0sq * (r - rho0);
+                *p = c0sq * (r - rho0) + p_b;
                 *v = m / r;
             });
         if self.coeffs.shepard_walls {
@@ -1091,14 +1096,23 @@ impl<K: Kernel> FluidSolver<K> {
         norm.resize(n, [1.0; 2]);
         let mut wall_normal = std::mem::take(&mut self.scratch.wall_normal);
         wall_normal.resize(n, [0.0; 2]);
+        let correct_velocity = self.params.shifting.is_some_and(|s| s.velocity_correction);
+        let mut vel_grad = std::mem::take(&mut self.scratch.vel_grad);
+        if correct_velocity {
+            vel_grad.resize(n, [0.0; 4]);
+            self.view().velocity_gradient(&mut vel_grad);
+        }
         self.view().continuity(
             grad.as_deref(),
-            &mut drho,
-            &mut shift,
-            &mut norm,
-            &mut wall_normal,
+            ContinuityOutputs {
+                drho: &mut drho,
+                shift_sum: &mut shift,
+                norms: &mut norm,
+                wall_normal: &mut wall_normal,
+            },
         );
         self.scratch.wall_normal = wall_normal;
+        self.scratch.vel_grad = vel_grad;
         if let Some(g) = grad {
             self.scratch.grad_rho = g;
         }
@@ -1122,6 +1136,7 @@ impl<K: Kernel> FluidSolver<K> {
             });
             let margin = 2.0 * h;
             let wall_normal = &self.scratch.wall_normal;
+            let vel_grad = &self.scratch.vel_grad;
             let st = &mut self.state;
             st.grad_norm.resize(n, 1.0);
             st.visc_norm.resize(n, 1.0);
@@ -1140,7 +1155,7 @@ impl<K: Kernel> FluidSolver<K> {
                 st.drho.par_iter(),
                 shift.par_iter(),
                 norm.par_iter(),
-                st.vel.par_iter(),
+                st.vel.par_iter_mut(),
                 st.kind.par_iter(),
                 wall_normal.par_iter(),
             )
@@ -1168,6 +1183,12 @@ impl<K: Kernel> FluidSolver<K> {
                             }
                             *du = [d[0] * inv_dt, d[1] * inv_dt];
                             *x = grid.wrap([x[0] + d[0], x[1] + d[1]]);
+                            if correct_velocity {
+                                // u_i ← u_i + (∇u)_i·δr_i
+                                let vg = vel_grad[i];
+                                v[0] += vg[0] * d[0] + vg[1] * d[1];
+                                v[1] += vg[2] * d[0] + vg[3] * d[1];
+                            }
                         }
                     }
                     let faulty = limits.fault(*x, *v, *r, *kind).is_some();
@@ -1206,8 +1227,15 @@ impl<K: Kernel> FluidSolver<K> {
         let mut wn = vec![[0.0; 2]; n];
         let pool = self.pool.clone();
         pool.install(|| {
-            self.view()
-                .continuity(None, &mut d, &mut s, &mut c, &mut wn)
+            self.view().continuity(
+                None,
+                ContinuityOutputs {
+                    drho: &mut d,
+                    shift_sum: &mut s,
+                    norms: &mut c,
+                    wall_normal: &mut wn,
+                },
+            )
         });
         self.state.grad_norm = c.iter().map(|x| x[0]).collect();
         self.state.visc_norm = c.iter().map(|x| x[1]).collect();
@@ -1287,6 +1315,18 @@ impl<K: Kernel> FluidSolver<K> {
             wall: wf,
             wall_viscous: wv,
         }
+    }
+
+    /// The velocity gradients of the shift's Taylor correction on the current state
+    /// ([`crate::params::ShiftingParams::velocity_correction`], sorted order, zero for buffers),
+    /// [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y] [1/s], whether the correction is switched on or not. For
+    /// tests.
+    pub fn velocity_gradients(&mut self) -> Vec<[f64; 4]> {
+        self.update_pressure_and_volume();
+        let mut vg = vec![[0.0; 4]; self.state.pos.len()];
+        let view = self.view();
+        self.pool.install(|| view.velocity_gradient(&mut vg));
+        vg
     }
 
     /// Mutable access to the moving particles' velocities (tests and initial conditions).
@@ -1415,6 +1455,7 @@ impl<K: Kernel> FluidSolver<K> {
             + b(&sc.reordered.kind, sc.reordered.kind.capacity())
             + b(&sc.reordered.cell_of, sc.reordered.cell_of.capacity())
             + b(&sc.wall_normal, sc.wall_normal.capacity())
+            + b(&sc.vel_grad, sc.vel_grad.capacity())
     }
 }
 /// Replays the buffer transitions found by the sort's parallel pass, in index order: an inflow

@@ -136,6 +136,57 @@ fn still_box_without_gravity() {
     assert!(vmax < 1e-10, "max speed {vmax}");
 }
 
+/// A background pressure p_b enters the equation of state (p(ρ0) = p_b) and, on the lattice of
+/// a closed box at rest, exerts no net force on any fluid particle or wall particle: the
+/// pairwise dummy pressure carries it up to the walls, and the lattice closes every particle's
+/// unit-pressure sum Σ_j V_j ∇W_ij. (Under time stepping a large p_b does not keep the square
+/// lattice: the particles rearrange, as they do under any strong uniform compression.)
+#[test]
+fn background_pressure_is_uniform_on_the_lattice() {
+    let p_b = 1.0e4;
+    let params = FluidParams {
+        dx: 0.01,
+        sound_speed: 10.0,
+        background_pressure: p_b,
+        ..FluidParams::default()
+    };
+    let v = params.dx * params.dx;
+    let mut solver = FluidSolver::new(closed_box(0.2, 0.2, &params), params).unwrap();
+    assert_eq!(solver.pressure_of(1000.0), p_b, "p(ρ0) = p_b");
+    let forces = solver.evaluate_forces();
+    // scale of one pair force: p_b V² |∇W| ~ p_b V
+    let scale = p_b * v;
+    let worst = forces
+        .fluid
+        .iter()
+        .map(|f| f[0].hypot(f[1]))
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-10 * scale,
+        "largest net force on a fluid particle {worst} N/m against {scale}"
+    );
+    // the walls: pushed outwards, nothing in total; the dummy particles below the fluid
+    // (corners included) carry p_b × width downwards, the lattice quadrature being exact for a
+    // flat wall with the first fluid row Δx/2 from it
+    let walls = &solver.state().wall_pos;
+    let (mut total, mut below) = ([0.0; 2], 0.0);
+    for (x, f) in walls.iter().zip(&forces.wall) {
+        total = [total[0] + f[0], total[1] + f[1]];
+        if x[1] < 0.0 {
+            below += f[1];
+        }
+    }
+    assert!(
+        total[0].hypot(total[1]) < 1e-9 * p_b,
+        "net force on the walls {total:?}"
+    );
+    let expected = -p_b * 0.2;
+    assert!(
+        (below - expected).abs() < 1e-9 * p_b,
+        "bottom wall {below} N/m, expected {expected}"
+    );
+}
+
 /// Hydrostatic water column (Antuono diffusion, no shifting: with gravity the shifting drives a
 /// slow spurious near-wall drift, see docs/validation.md): after the start-up acoustic transient
 /// has decayed (2 s ≈ 140 acoustic crossings) the spurious velocities are below 0.5 % of √(gH),
@@ -279,5 +330,54 @@ fn shepard_walls_refuse_a_plate_whose_sides_they_would_mix() {
                 );
             }
         }
+    }
+}
+
+/// The velocity gradient of the shift's Taylor correction differentiates a linear field
+/// exactly on the lattice, away from the walls (the first-moment normalisation makes the
+/// lattice moment the identity), and to within 15 % on a disordered set of particles.
+#[test]
+fn shift_velocity_gradient_of_a_linear_field() {
+    let a = [[0.3, 1.0], [-0.5, -0.2]];
+    let params = FluidParams {
+        dx: 0.01,
+        ..FluidParams::default()
+    };
+    let h = params.h_over_dx * params.dx;
+    for (disorder, tol) in [(0.0, 1e-9), (0.3, 0.15)] {
+        let mut scene = closed_box(0.2, 0.1, &params);
+        let mut seed = 11;
+        for p in scene.pos.iter_mut() {
+            p[0] += disorder * params.dx * rng(&mut seed);
+            p[1] += disorder * params.dx * rng(&mut seed);
+        }
+        for (p, v) in scene.pos.iter().zip(scene.vel.iter_mut()) {
+            *v = [
+                a[0][0] * p[0] + a[0][1] * p[1],
+                a[1][0] * p[0] + a[1][1] * p[1],
+            ];
+        }
+        let mut solver = FluidSolver::new(scene, params.clone()).unwrap();
+        let g = solver.velocity_gradients();
+        let pos = &solver.state().pos;
+        let mut checked = 0;
+        let mut worst: f64 = 0.0;
+        for (x, gi) in pos.iter().zip(&g) {
+            let interior =
+                x[0] > 2.0 * h && x[0] < 0.2 - 2.0 * h && x[1] > 2.0 * h && x[1] < 0.1 - 2.0 * h;
+            if !interior {
+                continue;
+            }
+            checked += 1;
+            let exact = [a[0][0], a[0][1], a[1][0], a[1][1]];
+            for (c, e) in gi.iter().zip(exact) {
+                worst = worst.max((c - e).abs());
+            }
+        }
+        assert!(checked > 50, "{checked} interior particles");
+        assert!(
+            worst < tol,
+            "disorder {disorder}: largest error of a gradient component {worst} > {tol} 1/s"
+        );
     }
 }
