@@ -139,6 +139,13 @@ pub struct ContinuityOutputs<'a> {
     pub wall_normal: &'a mut [[f64; 2]],
 }
 
+/// The normalisation factor 2/(−m) of a kernel moment m = Σ_j V_j g_ij r_ij² (or Morris'
+/// weighted form), clamped to [0.5, 2]; `None` for a particle without neighbours (m ≥ 0).
+#[inline(always)]
+fn moment_factor(m: f64) -> Option<f64> {
+    (m < 0.0).then(|| (-2.0 / m).clamp(0.5, 2.0))
+}
+
 /// One neighbour's term of the velocity gradient: G_pq += du_p d_q w with du = u_j − u_i,
 /// d = r_ij and w = V_j g_ij (so that w d = V_j ∇_iW_ij).
 #[inline(always)]
@@ -452,8 +459,7 @@ impl<K: Kernel> View<'_, K> {
                         }
                     },
                 );
-                if m1 < 0.0 {
-                    let b = (-2.0 / m1).clamp(0.5, 2.0);
+                if let Some(b) = moment_factor(m1) {
                     *o = [b * g[0], b * g[1], b * g[2], b * g[3]];
                 }
             });
@@ -592,8 +598,8 @@ impl<K: Kernel> View<'_, K> {
                 *s_out = sh;
                 *wn_out = wn;
                 let norm = |on: bool, m: f64| {
-                    if on && m < 0.0 {
-                        (-2.0 / m).clamp(0.5, 2.0)
+                    if on {
+                        moment_factor(m).unwrap_or(1.0)
                     } else {
                         1.0
                     }
