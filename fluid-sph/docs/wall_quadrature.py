@@ -40,10 +40,21 @@ def read_vtp(path):
     return n, arrays
 
 
-def main():
-    run, dx, rho0, body = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
-    cx, cy, rc, t0, t1 = (float(x) for x in sys.argv[5:10])
-    h = (float(sys.argv[10]) if len(sys.argv) > 10 else 1.3) * dx
+def snapshots(run, t0, t1):
+    """(t, fluid arrays, wall arrays) of every snapshot of RUN in [t0, t1] s, from its .pvd."""
+    pvd = open(os.path.join(run, 'vtk', 'fluid.pvd')).read()
+    for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd):
+        t = float(t)
+        if t0 <= t <= t1:
+            _, fluid = read_vtp(os.path.join(run, 'vtk', f))
+            _, walls = read_vtp(os.path.join(run, 'vtk', f.replace('fluid', 'walls')))
+            yield t, fluid, walls
+
+
+def pressure_weights(fluid, walls, bodies, dx, rho0, h_over_dx=1.3):
+    """The weights q_i (one vector per body in `bodies`) of every fluid particle beside those
+    bodies: yields (i, body, qx, qy), q_i = 2 V_i b_i sum_{k in body} V_k g_ik r_ik."""
+    h = h_over_dx * dx
     sup = 2 * h
     a7 = 7.0 / (4 * math.pi * h * h)  # Wendland C2 in 2D
     mass = rho0 * dx * dx
@@ -52,53 +63,59 @@ def main():
         q = r / h
         return a7 * (-5 * q) * (1 - q / 2) ** 3 / h / r if 0 < q < 2 else 0.0
 
-    pvd = open(os.path.join(run, 'vtk', 'fluid.pvd')).read()
-    snaps = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd)]
-    rows = []
-    for t, f in snaps:
-        if not t0 <= t <= t1:
+    pos, rho, kind = fluid['points'], fluid['density'], fluid['kind']
+    pts = [(x[0], x[1], -1, i) for i, x in enumerate(pos)]
+    pts += [(x[0], x[1], bb, -1) for x, bb in zip(walls['points'], walls['body'])]
+    cell = {}
+    for idx, pt in enumerate(pts):
+        cell.setdefault((int(pt[0] // sup), int(pt[1] // sup)), []).append(idx)
+    near = set((int(x[0] // sup), int(x[1] // sup))
+               for x, bb in zip(walls['points'], walls['body']) if bb in bodies)
+    for i in range(len(pos)):
+        if kind[i] != 0:
             continue
-        n, a = read_vtp(os.path.join(run, 'vtk', f))
-        _, w = read_vtp(os.path.join(run, 'vtk', f.replace('fluid', 'walls')))
-        pos, rho, kind, p = a['points'], a['density'], a['kind'], a['pressure']
-        pts = [(x[0], x[1], -1, i) for i, x in enumerate(pos)]
-        pts += [(x[0], x[1], bb, -1) for x, bb in zip(w['points'], w['body'])]
-        cell = {}
-        for idx, pt in enumerate(pts):
-            cell.setdefault((int(pt[0] // sup), int(pt[1] // sup)), []).append(idx)
+        x, y = pos[i][0], pos[i][1]
+        kx, ky = int(x // sup), int(y // sup)
+        if not any((kx + ox, ky + oy) in near for ox in (-1, 0, 1) for oy in (-1, 0, 1)):
+            continue
+        m1 = 0.0
+        w = {}
+        for ox in (-1, 0, 1):
+            for oy in (-1, 0, 1):
+                for j in cell.get((kx + ox, ky + oy), []):
+                    pt = pts[j]
+                    ddx, ddy = x - pt[0], y - pt[1]
+                    r2 = ddx * ddx + ddy * ddy
+                    if r2 >= sup * sup or r2 == 0:
+                        continue
+                    g = gfac(math.sqrt(r2))
+                    vj = mass / rho[pt[3]] if pt[2] < 0 else dx * dx
+                    m1 += vj * g * r2
+                    if pt[2] in bodies:
+                        wb = w.setdefault(pt[2], [0.0, 0.0])
+                        wb[0] += vj * g * ddx
+                        wb[1] += vj * g * ddy
+        if not w:
+            continue
+        bi = min(max(-2 / m1, 0.5), 2.0)
+        vi = mass / rho[i]
+        for body, (wx, wy) in w.items():
+            yield i, body, 2 * vi * bi * wx, 2 * vi * bi * wy
+
+
+def main():
+    run, dx, rho0, body = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
+    cx, cy, rc, t0, t1 = (float(x) for x in sys.argv[5:10])
+    h_over_dx = float(sys.argv[10]) if len(sys.argv) > 10 else 1.3
+    rows = []
+    for t, fluid, walls in snapshots(run, t0, t1):
+        pos, p, kind = fluid['points'], fluid['pressure'], fluid['kind']
+        gaps = [(math.hypot(x[0] - cx, x[1] - cy) - rc) / dx for x, k in zip(pos, kind)
+                if k == 0 and math.hypot(x[0] - cx, x[1] - cy) < rc + 0.75 * dx]
         normal = s_x = s_y = qa_sum = qa_p = 0.0
-        gaps = []
-        for i in range(n):
-            if kind[i] != 0:
-                continue
+        for i, _, qx, qy in pressure_weights(fluid, walls, {body}, dx, rho0, h_over_dx):
             x, y = pos[i][0], pos[i][1]
             d = math.hypot(x - cx, y - cy)
-            if d > rc + 2 * sup:
-                continue
-            if d < rc + 0.75 * dx:
-                gaps.append((d - rc) / dx)
-            m1, wx, wy, hit = 0.0, 0.0, 0.0, False
-            kx, ky = int(x // sup), int(y // sup)
-            for ox in (-1, 0, 1):
-                for oy in (-1, 0, 1):
-                    for j in cell.get((kx + ox, ky + oy), []):
-                        pt = pts[j]
-                        ddx, ddy = x - pt[0], y - pt[1]
-                        r2 = ddx * ddx + ddy * ddy
-                        if r2 >= sup * sup or r2 == 0:
-                            continue
-                        g = gfac(math.sqrt(r2))
-                        vj = mass / rho[pt[3]] if pt[2] < 0 else dx * dx
-                        m1 += vj * g * r2
-                        if pt[2] == body:
-                            wx += vj * g * ddx
-                            wy += vj * g * ddy
-                            hit = True
-            if not hit:
-                continue
-            bi = min(max(-2 / m1, 0.5), 2.0)
-            vi = mass / rho[i]
-            qx, qy = 2 * vi * bi * wx, 2 * vi * bi * wy
             qa = math.hypot(qx, qy)
             normal += -(qx * (x - cx) + qy * (y - cy)) / d
             s_x += qx
