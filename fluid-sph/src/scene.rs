@@ -30,6 +30,15 @@ pub struct BodyInfo {
     pub track_force: bool,
 }
 
+/// Which wall of [`Scene::annulus`] is driven from outside.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnnulusWall {
+    /// The inner cylinder.
+    Inner,
+    /// The outer cylinder.
+    Outer,
+}
+
 /// Open boundaries of a channel.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct OpenBoundary {
@@ -135,6 +144,90 @@ impl Scene {
         self.wall_pos.push(p);
         self.wall_volume.push(volume);
         self.wall_body.push(body);
+    }
+
+    /// Concentric rings of boundary particles for `body` on the side `side` (−1 inside, +1
+    /// outside) of the circle (`centre`, `radius`), at radii radius + side (k + ½) Δx for
+    /// k < `layers` (inside: while the radius exceeds Δx/4), ⌊2πr/Δx⌉ particles each, every
+    /// other ring offset by half a spacing, volume r dφ Δx (as Marrone et al. 2013 place body
+    /// particles).
+    fn push_rings(&mut self, centre: [f64; 2], radius: f64, side: f64, layers: usize, body: u16) {
+        let dx = self.dx;
+        for k in 0..layers {
+            let r = radius + side * (k as f64 + 0.5) * dx;
+            if r <= 0.25 * dx {
+                break;
+            }
+            let n = ((2.0 * std::f64::consts::PI * r / dx).round() as usize).max(1);
+            let dphi = 2.0 * std::f64::consts::PI / n as f64;
+            let vol = r * dphi * dx;
+            for m in 0..n {
+                let phi = (m as f64 + 0.5 * (k % 2) as f64) * dphi;
+                self.push_wall(
+                    [centre[0] + r * phi.cos(), centre[1] + r * phi.sin()],
+                    vol,
+                    body,
+                );
+            }
+        }
+    }
+
+    /// Fluid at rest between two concentric cylinders of radii `r1` < `r2` (a Couette cell),
+    /// centred in the particle box, for tests of curved no-slip walls: the fluid on the
+    /// lattice where both walls are at least Δx/2 away, the walls as rings of boundary
+    /// particles ([`Self::push_rings`]: the inner one inside r1, as the channel's cylinder, the
+    /// outer one outside r2), bodies `"outer"` (index 0) and `"inner"` (1), the `driven` one
+    /// [`BodyMotion::Driven`], the other fixed, both with their force tracked.
+    pub fn annulus(
+        r1: f64,
+        r2: f64,
+        driven: AnnulusWall,
+        params: &FluidParams,
+    ) -> Result<Self, SphError> {
+        params.validate()?;
+        let dx = params.dx;
+        if !(r1 > 0.0 && r2 > r1 + 3.0 * dx) {
+            return Err(SphError::Setup(format!(
+                "annulus radii {r1} and {r2} m need 0 < r1 and r2 > r1 + 3 Δx (Δx = {dx} m)"
+            )));
+        }
+        let layers = params.wall_layers();
+        let margin = (layers as f64 + 1.0) * dx;
+        let n_box = ((2.0 * (r2 + margin)) / dx).ceil() as i64;
+        let half = 0.5 * n_box as f64 * dx;
+        let c = [half, half];
+        let mut s = Scene::empty(dx);
+        s.box_extent = [n_box as f64 * dx, n_box as f64 * dx];
+        let tol = 0.5 * dx * (1.0 - 1e-9);
+        for i in 0..n_box {
+            for j in 0..n_box {
+                let p = [lattice(i, dx), lattice(j, dx)];
+                let r = (p[0] - c[0]).hypot(p[1] - c[1]);
+                if r - r1 >= tol && r2 - r >= tol {
+                    s.push_fluid(p, params.rho0, ParticleKind::Fluid);
+                }
+            }
+        }
+        let motion = |wall| {
+            if driven == wall {
+                BodyMotion::Driven
+            } else {
+                BodyMotion::Fixed
+            }
+        };
+        let outer = s.add_body("outer", motion(AnnulusWall::Outer), true);
+        s.push_rings(c, r2, 1.0, layers, outer);
+        let inner = s.add_body("inner", motion(AnnulusWall::Inner), true);
+        s.push_rings(c, r1, -1.0, layers, inner);
+        s.confinement = Confinement {
+            y: (c[1] - r2, c[1] + r2),
+            x: Some((c[0] - r2, c[0] + r2)),
+            obstacles: vec![Shape::Disc {
+                centre: c,
+                radius: r1,
+            }],
+        };
+        Ok(s)
     }
 
     /// Number of fluid particles.
@@ -284,23 +377,7 @@ impl Scene {
         // cylinder: concentric rings inside the surface
         if let Some(c) = geom.cylinder {
             let body = s.add_body("cylinder", BodyMotion::Fixed, true);
-            for k in 0..nw {
-                let r = c.radius - (k as f64 + 0.5) * dx;
-                if r <= 0.25 * dx {
-                    break;
-                }
-                let n = ((2.0 * std::f64::consts::PI * r / dx).round() as usize).max(1);
-                let dphi = 2.0 * std::f64::consts::PI / n as f64;
-                let vol = r * dphi * dx;
-                for m in 0..n {
-                    let phi = (m as f64 + 0.5 * (k % 2) as f64) * dphi;
-                    s.push_wall(
-                        [c.centre[0] + r * phi.cos(), c.centre[1] + r * phi.sin()],
-                        vol,
-                        body,
-                    );
-                }
-            }
+            s.push_rings(c.centre, c.radius, -1.0, nw as usize, body);
         }
         // plate: lattice points inside the plate rectangle and outside the disc
         if let (Some(c), Some(p), Some(Shape::Rect { min, max })) =

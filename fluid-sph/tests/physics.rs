@@ -1,9 +1,10 @@
 //! Fast physics tests of the fluid core: conservation, still water, Poiseuille flow.
 
 use fluid_sph::FluidSolver;
+use fluid_sph::coupling::BodyKinematics;
 use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
 use fluid_sph::params::{FluidParams, ShiftingParams, WallExtrapolation, WallViscosity};
-use fluid_sph::scene::{ParticleKind, Scene};
+use fluid_sph::scene::{AnnulusWall, ParticleKind, Scene};
 
 fn rng(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -240,6 +241,102 @@ fn check_hydrostatic(wall_extrapolation: WallExtrapolation) {
         (p_bottom / expected - 1.0).abs() < 0.03,
         "bottom pressure {p_bottom} vs {expected}"
     );
+}
+
+/// Circular Couette flow between a fixed inner cylinder (R1 = 0.05 m, the Turek–Hron one, at
+/// R1/Δx = 20) and an outer one (R2 = 0.1 m) turning at 1 m/s, from the exact profile
+/// u_θ = A r + B/r: after 1 s (four viscous times (R2 − R1)²/ν) the profile is within 1 % of
+/// the wall speed in every radial bin of Δx, and the torque that the fluid puts on the fixed
+/// inner cylinder (tangential forces of its boundary particles times R1, mean over the last
+/// 0.5 s) is within 5 % of 4π μ |B| (it converges from below: −10.8 / −4.6 / −3.0 % at
+/// R1/Δx = 5 / 10 / 20, `taylor_couette` example). The torque on the turning outer wall is not checked: with the pairwise mirror
+/// 2 v_k − v_i a wall whose velocity turns from particle to particle is not a mirror image
+/// about its surface (docs/validation.md, session 16).
+#[test]
+fn couette_cell_fixed_inner_cylinder_torque() {
+    let (r1, r2, u_wall, nu) = (0.05, 0.1, 1.0, 0.01);
+    let params = FluidParams {
+        dx: 0.0025,
+        nu,
+        u_ref: u_wall,
+        sound_speed: 10.0 * u_wall,
+        threads: 1,
+        ..FluidParams::default()
+    };
+    let omega2 = u_wall / r2;
+    let b = -omega2 * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+    let a = omega2 * r2 * r2 / (r2 * r2 - r1 * r1);
+    let mut scene = Scene::annulus(r1, r2, AnnulusWall::Outer, &params).unwrap();
+    let c = [0.5 * scene.box_extent[0], 0.5 * scene.box_extent[1]];
+    for (p, v) in scene.pos.iter().zip(scene.vel.iter_mut()) {
+        let (x, y) = (p[0] - c[0], p[1] - c[1]);
+        let r = x.hypot(y);
+        let u = a * r + b / r;
+        *v = [-u * y / r, u * x / r];
+    }
+    let mut fluid = FluidSolver::new(scene, params.clone()).unwrap();
+    let outer = fluid.body_index("outer").unwrap();
+    let inner = fluid.body_index("inner").unwrap() as u16;
+    let pts = fluid.interface_points(outer).unwrap();
+    let tangent = |x: [f64; 2], s: f64| {
+        let (rx, ry) = (x[0] - c[0], x[1] - c[1]);
+        let r = rx.hypot(ry);
+        [-s * ry / r, s * rx / r]
+    };
+    let kin = BodyKinematics {
+        pos: pts.iter().map(|q| q.x).collect(),
+        vel: pts.iter().map(|q| tangent(q.x, u_wall)).collect(),
+        acc: pts
+            .iter()
+            .map(|q| {
+                let (rx, ry) = (q.x[0] - c[0], q.x[1] - c[1]);
+                [-omega2 * omega2 * rx, -omega2 * omega2 * ry]
+            })
+            .collect(),
+    };
+    fluid
+        .set_body_kinematics(outer, 0.0, kin.clone(), 1.0, kin)
+        .unwrap();
+    let (mut torque, mut samples) = (0.0, 0);
+    while fluid.time() < 1.0 {
+        fluid.step().unwrap();
+        if fluid.time() > 0.5 {
+            let st = fluid.state();
+            for ((x, f), body) in st.wall_pos.iter().zip(&st.wall_force).zip(&st.wall_body) {
+                if *body == inner {
+                    let t = tangent(*x, 1.0);
+                    torque += r1 * (f[0] * t[0] + f[1] * t[1]);
+                }
+            }
+            samples += 1;
+        }
+    }
+    let torque = torque / samples as f64;
+    let exact = 4.0 * std::f64::consts::PI * params.rho0 * nu * b.abs();
+    eprintln!("inner torque {torque:.5} N m/m, exact {exact:.5}");
+    assert!(
+        (torque / exact - 1.0).abs() < 0.05,
+        "torque on the fixed inner cylinder {torque} N m/m against {exact}"
+    );
+    let st = fluid.state();
+    let nb = ((r2 - r1) / params.dx).round() as usize;
+    let mut bins = vec![(0.0, 0usize); nb];
+    for (p, v) in st.pos.iter().zip(&st.vel) {
+        let (x, y) = (p[0] - c[0], p[1] - c[1]);
+        let r = x.hypot(y);
+        let k = (((r - r1) / params.dx).floor().max(0.0) as usize).min(nb - 1);
+        bins[k].0 += (-v[0] * y + v[1] * x) / r;
+        bins[k].1 += 1;
+    }
+    for (k, (sum, n)) in bins.iter().enumerate() {
+        let r = r1 + (k as f64 + 0.5) * params.dx;
+        let err = (sum / *n as f64 - (a * r + b / r)) / u_wall;
+        assert!(
+            err.abs() < 0.01,
+            "u_θ at r − R1 = {:.4} m off by {err} of the wall speed",
+            r - r1
+        );
+    }
 }
 
 /// Body-force driven Poiseuille flow in a periodic channel reaches the parabolic profile
