@@ -5,7 +5,8 @@
 //! the inner one turns), both walls of dummy particles in concentric rings as the channel's
 //! cylinder has them. It measures how well the wall model transmits a shear stress through a
 //! curved no-slip wall: the torque per unit length on each cylinder against the exact steady
-//! value (Stokes flow, any Re in 2D), with Ω1, Ω2 the angular velocities,
+//! value (the steady circular solution, which holds as long as the flow stays circular), with
+//! Ω1, Ω2 the angular velocities,
 //!
 //!   |T| = 4π μ |B|,   u_θ(r) = A r + B / r,
 //!   A = (Ω2 R2² − Ω1 R1²) / (R2² − R1²),  B = (Ω1 − Ω2) R1² R2² / (R2² − R1²).
@@ -217,7 +218,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let r = R1 + (b as f64 + 0.5) * dx;
         let u = s / (*n).max(1) as f64;
         println!(
-            "r - R1 = {:.4} m: u_theta {u:.5} m/s, exact {:.5} ({:+.2} % of Ω R1)",
+            "r - R1 = {:.4} m: u_theta {u:.5} m/s, exact {:.5} ({:+.2} % of the wall speed)",
             r - R1,
             exact_u_theta(r),
             100.0 * (u - exact_u_theta(r)) / u_wall
