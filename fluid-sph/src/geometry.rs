@@ -12,6 +12,13 @@ pub enum Shape {
         /// Radius [m].
         radius: f64,
     },
+    /// The outside of a circle, |x − centre| > radius (the solid around a Couette cell).
+    Exterior {
+        /// Centre [m].
+        centre: [f64; 2],
+        /// Radius [m].
+        radius: f64,
+    },
     /// Axis-aligned rectangle min < x < max.
     Rect {
         /// Lower-left corner [m].
@@ -27,6 +34,9 @@ impl Shape {
         match *self {
             Shape::Disc { centre, radius } => {
                 ((p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)).sqrt() - radius
+            }
+            Shape::Exterior { centre, radius } => {
+                radius - ((p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)).sqrt()
             }
             Shape::Rect { min, max } => {
                 let c = [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1])];

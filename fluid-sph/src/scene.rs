@@ -222,10 +222,16 @@ impl Scene {
         s.confinement = Confinement {
             y: (c[1] - r2, c[1] + r2),
             x: Some((c[0] - r2, c[0] + r2)),
-            obstacles: vec![Shape::Disc {
-                centre: c,
-                radius: r1,
-            }],
+            obstacles: vec![
+                Shape::Disc {
+                    centre: c,
+                    radius: r1,
+                },
+                Shape::Exterior {
+                    centre: c,
+                    radius: r2,
+                },
+            ],
         };
         Ok(s)
     }
