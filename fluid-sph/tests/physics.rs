@@ -339,6 +339,39 @@ fn couette_cell_fixed_inner_cylinder_torque() {
     }
 }
 
+/// A Couette cell too narrow for three spacings is refused with the radii in the message; a
+/// valid one has the fluid inside its two ring walls and the driven wall as asked.
+#[test]
+fn couette_cell_checks_its_radii() {
+    let params = FluidParams {
+        dx: 0.01,
+        ..FluidParams::default()
+    };
+    let err = Scene::annulus(0.05, 0.07, AnnulusWall::Outer, &params).unwrap_err();
+    assert!(
+        err.to_string().contains("0.05 and 0.07 m"),
+        "unexpected message: {err}"
+    );
+    let scene = Scene::annulus(0.05, 0.1, AnnulusWall::Inner, &params).unwrap();
+    let c = [0.5 * scene.box_extent[0], 0.5 * scene.box_extent[1]];
+    for p in &scene.pos {
+        let r = (p[0] - c[0]).hypot(p[1] - c[1]);
+        assert!(r >= 0.055 - 1e-12 && r <= 0.095 + 1e-12, "fluid at r = {r}");
+    }
+    let names: Vec<(&str, fluid_sph::BodyMotion)> = scene
+        .bodies
+        .iter()
+        .map(|b| (b.name.as_str(), b.motion))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            ("outer", fluid_sph::BodyMotion::Fixed),
+            ("inner", fluid_sph::BodyMotion::Driven)
+        ]
+    );
+}
+
 /// Body-force driven Poiseuille flow in a periodic channel reaches the parabolic profile
 /// u(y) = g y (H − y)/(2ν) within 2 % of its peak.
 #[test]
