@@ -356,7 +356,10 @@ fn couette_cell_checks_its_radii() {
     let c = [0.5 * scene.box_extent[0], 0.5 * scene.box_extent[1]];
     for p in &scene.pos {
         let r = (p[0] - c[0]).hypot(p[1] - c[1]);
-        assert!(r >= 0.055 - 1e-12 && r <= 0.095 + 1e-12, "fluid at r = {r}");
+        assert!(
+            (0.055 - 1e-12..=0.095 + 1e-12).contains(&r),
+            "fluid at r = {r}"
+        );
     }
     let names: Vec<(&str, fluid_sph::BodyMotion)> = scene
         .bodies
