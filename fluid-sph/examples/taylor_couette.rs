@@ -17,9 +17,13 @@
 //! accelerations −Ω² r). `FIELD:=JSON` sets any field of
 //! [`FluidParams`] by its serde name as in `param_study`.
 //!
-//! Prints, per 0.1 s window, the torques on both cylinders (the tangential parts of their
-//! boundary particles' forces times the radius) relative to the exact value, and at the
-//! end the mean over the second half of the run and the velocity profile error in bins of Δx.
+//! Prints, per 0.1 s span, the torques on both cylinders (the tangential parts of their
+//! boundary particles' forces times the radius, averaged over the span's steps) relative to the
+//! exact value, and at the end the mean over the second half of the run and the velocity
+//! profile error in bins of Δx. Read the fixed wall's torque: the turning wall's is about 2.5 ×
+//! the exact value at every Δx, because the pairwise mirror 2 v_k − v_i is not a mirror image
+//! about a wall whose velocity turns from particle to particle (fluid-sph/docs/validation.md,
+//! session 16).
 
 use fluid_sph::FluidSolver;
 use fluid_sph::coupling::BodyKinematics;
