@@ -16,22 +16,6 @@ use fluid_sph::params::FluidParams;
 use fluid_sph::{FluidSolver, Scene, from_case};
 use std::io::Write;
 
-/// Sets `path` (dotted) in `value` to `json`; the field must exist.
-fn patch(
-    value: &mut serde_json::Value,
-    path: &str,
-    json: &str,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let mut at = value;
-    for key in path.split('.') {
-        at = at
-            .get_mut(key)
-            .ok_or_else(|| format!("FluidParams has no field `{path}` (at `{key}`)"))?;
-    }
-    *at = serde_json::from_str(json).map_err(|e| format!("`{path}:={json}`: {e}"))?;
-    Ok(())
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 3 {
@@ -43,14 +27,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let case = fsi_cases::Case::load(std::path::Path::new(&a[0]), &case_sets)?;
     let end: f64 = a[1].parse()?;
     let geom = from_case::geometry_from_case(&case)?;
-    let mut value = serde_json::to_value(from_case::params_from_case(&case)?)?;
-    value["threads"] = serde_json::json!(1);
-    for s in field_sets {
-        let (path, json) = s.split_once(":=").ok_or("FIELD:=JSON")?;
-        patch(&mut value, path, json)?;
-    }
-    let params: FluidParams = serde_json::from_value(value)?;
-    params.validate()?;
+    let base = FluidParams {
+        threads: 1,
+        ..from_case::params_from_case(&case)?
+    };
+    let params = base.with_overrides(&field_sets)?;
     eprintln!("{}", serde_json::to_string(&params)?);
     let mut fluid = FluidSolver::new(Scene::channel(&geom, &params)?, params)?;
     let mut out = std::io::BufWriter::new(std::fs::File::create(&a[2])?);

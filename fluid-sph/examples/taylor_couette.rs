@@ -15,7 +15,7 @@
 //! The fluid starts from the exact velocity field at uniform density; the turning body is driven
 //! (positions fixed, velocities the surface speed along the tangent at each ring particle,
 //! accelerations −Ω² r). `FIELD:=JSON` sets any field of
-//! [`FluidParams`] by its serde name as in `param_study`.
+//! [`FluidParams`] by its serde name (`FluidParams::with_overrides`).
 //!
 //! Prints, per 0.1 s span, the torques on both cylinders (the tangential parts of their
 //! boundary particles' forces times the radius, averaged over the span's steps) relative to the
@@ -34,17 +34,6 @@ const R1: f64 = 0.05;
 const R2: f64 = 0.1;
 /// Surface speed of the turning cylinder [m/s].
 const U_WALL: f64 = 1.0;
-
-fn patch(value: &mut serde_json::Value, path: &str, json: &str) -> Result<(), String> {
-    let mut at = value;
-    for key in path.split('.') {
-        at = at
-            .get_mut(key)
-            .ok_or_else(|| format!("FluidParams has no field `{path}` (at `{key}`)"))?;
-    }
-    *at = serde_json::from_str(json).map_err(|e| format!("`{path}:={json}`: {e}"))?;
-    Ok(())
-}
 
 /// (A, B) of u_θ = A r + B/r for the angular velocities (Ω1, Ω2).
 fn couette(omega: [f64; 2]) -> (f64, f64) {
@@ -77,20 +66,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (coef_a, coef_b) = couette(omega);
     let exact_u_theta = |r: f64| coef_a * r + coef_b / r;
     let u_wall = U_WALL;
-    let mut value = serde_json::to_value(FluidParams {
+    let overrides: Vec<&String> = args.iter().filter(|s| s.contains(":=")).collect();
+    let params = FluidParams {
         dx,
         nu: 0.01,
         u_ref: u_wall,
         sound_speed: 10.0 * u_wall,
         threads: 1,
         ..FluidParams::default()
-    })?;
-    for s in args.iter().filter(|s| s.contains(":=")) {
-        let (path, json) = s.split_once(":=").ok_or("FIELD:=JSON")?;
-        patch(&mut value, path, json)?;
     }
-    let params: FluidParams = serde_json::from_value(value)?;
-    params.validate()?;
+    .with_overrides(&overrides)?;
     eprintln!("{}", serde_json::to_string(&params)?);
     let wall = if turning == "inner" {
         AnnulusWall::Inner

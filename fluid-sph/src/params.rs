@@ -202,6 +202,31 @@ impl Default for FluidParams {
 }
 
 impl FluidParams {
+    /// These parameters with `FIELD:=JSON` overrides applied in order, each setting one field
+    /// by its serde name, with a dotted path into nested structs (`laplacian_normalisation:=false`,
+    /// `shifting.coefficient:=0.25`, `wall_viscosity:="free_slip"`), then validated. For the
+    /// studies that reach knobs the case schema does not expose.
+    pub fn with_overrides<S: AsRef<str>>(&self, overrides: &[S]) -> Result<Self, crate::SphError> {
+        let bad = crate::SphError::Setup;
+        let mut value = serde_json::to_value(self).map_err(|e| bad(e.to_string()))?;
+        for o in overrides {
+            let o = o.as_ref();
+            let (path, json) = o
+                .split_once(":=")
+                .ok_or_else(|| bad(format!("`{o}`: expected FIELD:=JSON")))?;
+            let mut at = &mut value;
+            for key in path.split('.') {
+                at = at.get_mut(key).ok_or_else(|| {
+                    bad(format!("FluidParams has no field `{path}` (at `{key}`)"))
+                })?;
+            }
+            *at = serde_json::from_str(json).map_err(|e| bad(format!("`{o}`: {e}")))?;
+        }
+        let params: Self = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+        params.validate()?;
+        Ok(params)
+    }
+
     /// Smoothing length h = (h/Δx) Δx [m].
     pub fn h(&self) -> f64 {
         self.h_over_dx * self.dx
@@ -274,5 +299,30 @@ impl FluidParams {
             return bad("gravity must be finite");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod override_tests {
+    use super::FluidParams;
+
+    #[test]
+    fn overrides_set_nested_fields_and_name_a_missing_one() {
+        let p = FluidParams::default()
+            .with_overrides(&[
+                "shifting.coefficient:=0.25",
+                "laplacian_normalisation:=false",
+            ])
+            .unwrap();
+        assert_eq!(p.shifting.map(|s| s.coefficient), Some(0.25));
+        assert!(!p.laplacian_normalisation);
+        let e = FluidParams::default()
+            .with_overrides(&["shifting.nothing:=1"])
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("`shifting.nothing` (at `nothing`)"),
+            "{e}"
+        );
+        assert!(FluidParams::default().with_overrides(&["dx=0.01"]).is_err());
     }
 }
