@@ -20,10 +20,11 @@
 //! Prints, per 0.1 s span, the torques on both cylinders (the tangential parts of their
 //! boundary particles' forces times the radius, averaged over the span's steps) relative to the
 //! exact value, and at the end the mean over the second half of the run and the velocity
-//! profile error in bins of Δx. Read the fixed wall's torque: the turning wall's is about 2.5 ×
-//! the exact value at every Δx, because the pairwise mirror 2 v_k − v_i is not a mirror image
-//! about a wall whose velocity turns from particle to particle (fluid-sph/docs/validation.md,
-//! session 16).
+//! profile error in bins of Δx. Compare the fixed wall's torque with the exact one. The turning
+//! wall's differs from it by 2π μ U R (2.5 × on a turning outer wall, 0.625 × on a turning
+//! inner one), because Morris' μ∇²u transmits the traction μ ∂u_θ/∂r through a wall where the
+//! shear stress is μ r ∂(u_θ/r)/∂r; compare it with T ± 2π μ U R (fluid-sph/docs/validation.md,
+//! "The turning wall's torque is the Laplacian's traction").
 
 use fluid_sph::FluidSolver;
 use fluid_sph::coupling::BodyKinematics;

@@ -249,9 +249,11 @@ fn check_hydrostatic(wall_extrapolation: WallExtrapolation) {
 /// the wall speed in every radial bin of Δx, and the torque that the fluid puts on the fixed
 /// inner cylinder (tangential forces of its boundary particles times R1, mean over the last
 /// 0.5 s) is within 5 % of 4π μ |B| (it converges from below: −10.8 / −4.6 / −3.0 % at
-/// R1/Δx = 5 / 10 / 20, `taylor_couette` example). The torque on the turning outer wall is not checked: with the pairwise mirror
-/// 2 v_k − v_i a wall whose velocity turns from particle to particle is not a mirror image
-/// about its surface (docs/validation.md, session 16).
+/// R1/Δx = 5 / 10 / 20, `taylor_couette` example). The torque on the turning outer wall is
+/// that of the traction μ ∂u_θ/∂r which Morris' viscous term μ∇²u transmits through a wall,
+/// not of the shear stress μ r ∂(u_θ/r)/∂r: the two differ by μ u_θ/r, so the outer wall's
+/// torque is T + 2π μ U R2 = 2.5 T; checked within 5 % of that (docs/validation.md,
+/// session 17).
 #[test]
 fn couette_cell_fixed_inner_cylinder_torque() {
     let (r1, r2, u_wall, nu) = (0.05, 0.1, 1.0, 0.01);
@@ -297,26 +299,39 @@ fn couette_cell_fixed_inner_cylinder_torque() {
     fluid
         .set_body_kinematics(outer, 0.0, kin.clone(), 1.0, kin)
         .unwrap();
-    let (mut torque, mut samples) = (0.0, 0);
+    let (mut torque, mut torque_outer, mut samples) = (0.0, 0.0, 0);
     while fluid.time() < 1.0 {
         fluid.step().unwrap();
         if fluid.time() > 0.5 {
             let st = fluid.state();
             for ((x, f), body) in st.wall_pos.iter().zip(&st.wall_force).zip(&st.wall_body) {
+                let t = tangent(*x, 1.0);
                 if *body == inner {
-                    let t = tangent(*x, 1.0);
                     torque += r1 * (f[0] * t[0] + f[1] * t[1]);
+                } else {
+                    torque_outer += r2 * (f[0] * t[0] + f[1] * t[1]);
                 }
             }
             samples += 1;
         }
     }
     let torque = torque / samples as f64;
-    let exact = 4.0 * std::f64::consts::PI * params.rho0 * nu * b.abs();
-    eprintln!("inner torque {torque:.5} N m/m, exact {exact:.5}");
+    let torque_outer = torque_outer.abs() / samples as f64;
+    let mu = params.rho0 * nu;
+    let exact = 4.0 * std::f64::consts::PI * mu * b.abs();
+    let laplacian_traction = exact + 2.0 * std::f64::consts::PI * mu * u_wall * r2;
+    eprintln!(
+        "inner torque {torque:.5} N m/m, exact {exact:.5}; outer torque {torque_outer:.5}, \
+         with the Laplacian's traction {laplacian_traction:.5}"
+    );
     assert!(
         (torque / exact - 1.0).abs() < 0.05,
         "torque on the fixed inner cylinder {torque} N m/m against {exact}"
+    );
+    assert!(
+        (torque_outer / laplacian_traction - 1.0).abs() < 0.05,
+        "torque on the turning outer cylinder {torque_outer} N m/m against \
+         {laplacian_traction} (T + 2π μ U R2)"
     );
     let st = fluid.state();
     let nb = ((r2 - r1) / params.dx).round() as usize;
