@@ -278,7 +278,7 @@ fn couette_cell_fixed_inner_cylinder_torque() {
     }
     let mut fluid = FluidSolver::new(scene, params.clone()).unwrap();
     let outer = fluid.body_index("outer").unwrap();
-    let inner = fluid.body_index("inner").unwrap() as u16;
+    let (inner, outer_body) = (fluid.body_index("inner").unwrap() as u16, outer as u16);
     let pts = fluid.interface_points(outer).unwrap();
     let tangent = |x: [f64; 2], s: f64| {
         let (rx, ry) = (x[0] - c[0], x[1] - c[1]);
@@ -308,7 +308,7 @@ fn couette_cell_fixed_inner_cylinder_torque() {
                 let t = tangent(*x, 1.0);
                 if *body == inner {
                     torque += r1 * (f[0] * t[0] + f[1] * t[1]);
-                } else {
+                } else if *body == outer_body {
                     torque_outer += r2 * (f[0] * t[0] + f[1] * t[1]);
                 }
             }
