@@ -95,6 +95,16 @@ impl Case {
                     (true, crate::ShiftingAtWalls::Tangential) => "on (tangential at walls)",
                 }
             ));
+            match f.viscous_form {
+                crate::ViscousForm::Morris => {}
+                crate::ViscousForm::Monaghan => {
+                    line("  viscous pair force: Monaghan (central) for every pair".into())
+                }
+                crate::ViscousForm::MonaghanWallPairs => line(
+                    "  viscous pair force: Morris between fluid particles, Monaghan (central) at walls"
+                        .into(),
+                ),
+            }
         }
 
         if let Some(sol) = &self.solid {

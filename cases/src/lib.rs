@@ -48,6 +48,7 @@
 //! cfl = 0.25                         # dt = cfl h / c0 (default 0.25)
 //! shifting = true                    # particle shifting (default true)
 //! shifting_at_walls = "full"         # "full" (default) | "tangential": normal shift removed beside walls
+//! viscous_form = "morris"            # "morris" (default) | "monaghan" | "monaghan_wall_pairs"
 //! inflow = "parabolic"               # the only profile (default)
 //!
 //! [solid]                            # material of an elastic plate
@@ -146,7 +147,7 @@ pub use format::{fmt_num, fmt_si};
 pub use schema::{
     Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, InterfaceVelocity, Plate,
     PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, SolidModel, SolidSph,
-    SteadyQuantity, SteadyStop,
+    SteadyQuantity, SteadyStop, ViscousForm,
 };
 pub use validate::{
     H_OVER_DX_RANGE, MIN_CHANNEL_SPACINGS, MIN_PLATE_SPACINGS, WALL_CLEARANCE_SPACINGS,

@@ -144,9 +144,37 @@ pub struct Fluid {
     /// so the case hash of earlier runs stays.
     #[serde(default, skip_serializing_if = "ShiftingAtWalls::is_full")]
     pub shifting_at_walls: ShiftingAtWalls,
+    /// `viscous_form`, default `"morris"`: the viscous pair force (fluid-sph `ViscousForm`,
+    /// measured in fluid-sph/docs/validation.md, sessions 17–18). `"morris"`: Morris, Fox & Zhu
+    /// (1997) for every pair; `"monaghan"`: Monaghan's (2005) central form for every pair;
+    /// `"monaghan_wall_pairs"`: Morris' between fluid particles, Monaghan's for fluid–wall
+    /// pairs. Left out of the written case when `"morris"`, so the case hash of earlier runs
+    /// stays.
+    #[serde(default, skip_serializing_if = "ViscousForm::is_morris")]
+    pub viscous_form: ViscousForm,
     /// `inflow`, default `"parabolic"`: inflow profile (the only one for now).
     #[serde(default)]
     pub inflow: Inflow,
+}
+
+/// `fluid.viscous_form`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousForm {
+    /// Morris, Fox & Zhu (1997) for every pair.
+    #[default]
+    Morris,
+    /// Monaghan (2005) for every pair.
+    Monaghan,
+    /// Morris between fluid particles, Monaghan for fluid–wall pairs.
+    MonaghanWallPairs,
+}
+
+impl ViscousForm {
+    /// The default (`"morris"`), which the written case leaves out.
+    pub fn is_morris(&self) -> bool {
+        *self == ViscousForm::Morris
+    }
 }
 
 /// `fluid.shifting_at_walls`.

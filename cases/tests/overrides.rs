@@ -227,3 +227,27 @@ fn shifting_at_walls_is_full_by_default_and_left_out_of_the_written_case() {
     assert!(msg.contains("unknown variant `normal`"), "{msg}");
     assert!(msg.contains("`full` or `tangential`"), "{msg}");
 }
+
+#[test]
+fn viscous_form_is_morris_by_default_and_left_out_of_the_written_case() {
+    let mut case = fsi();
+    assert_eq!(
+        case.fluid.as_ref().unwrap().viscous_form,
+        fsi_cases::ViscousForm::Morris
+    );
+    let before = case.to_toml_string();
+    assert!(!before.contains("viscous_form"), "{before}");
+    case.apply_override("fluid.viscous_form=monaghan_wall_pairs")
+        .unwrap();
+    assert_eq!(
+        case.fluid.as_ref().unwrap().viscous_form,
+        fsi_cases::ViscousForm::MonaghanWallPairs
+    );
+    assert!(
+        case.to_toml_string()
+            .contains("viscous_form = \"monaghan_wall_pairs\"")
+    );
+    let msg = rejected("fluid.viscous_form=cleary");
+    assert!(msg.contains("unknown variant `cleary`"), "{msg}");
+    assert!(msg.contains("monaghan_wall_pairs"), "{msg}");
+}

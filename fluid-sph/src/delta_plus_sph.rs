@@ -19,6 +19,7 @@ use crate::cell_list::CellList;
 use crate::density_diffusion as dd;
 use crate::dummy_walls;
 use crate::kernel::Kernel;
+use crate::monaghan_viscosity;
 use crate::morris_viscosity;
 use crate::particle_shifting::{self, AntiClumpingPower};
 use crate::scene::ParticleKind;
@@ -58,6 +59,11 @@ pub struct Coefficients {
     /// Dummy particles carry their own Shepard-averaged pressure and no-slip velocity
     /// ([`View::wall_shepard`]) instead of the pairwise state of [`crate::dummy_walls`].
     pub shepard_walls: bool,
+    /// Monaghan's central viscous pair force instead of Morris' between fluid particles
+    /// ([`crate::params::ViscousForm`]).
+    pub central_viscosity: bool,
+    /// Monaghan's central viscous pair force instead of Morris' for fluid–wall pairs.
+    pub central_wall_viscosity: bool,
 }
 
 /// Read-only view of the particle state for one pass.
@@ -198,8 +204,12 @@ impl<K: Kernel> View<'_, K> {
                             * (ci + cj[j])
                             * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
                         let w = vol[j] * g;
-                        sx += w * (-f * dx + kappa * (vi[0] - vel[j][0]));
-                        sy += w * (-f * dy + kappa * (vi[1] - vel[j][1]));
+                        let mut du = [vi[0] - vel[j][0], vi[1] - vel[j][1]];
+                        if c.central_viscosity {
+                            du = monaghan_viscosity::central_jump(du, [dx, dy], r2);
+                        }
+                        sx += w * (-f * dx + kappa * du[0]);
+                        sy += w * (-f * dy + kappa * du[1]);
                     },
                 );
                 let mut a_i = [sx / rhoi, sy / rhoi];
@@ -246,7 +256,7 @@ impl<K: Kernel> View<'_, K> {
         let (kappa, dv) = if c.no_slip {
             (
                 self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2),
-                self.no_slip_jump(i, k),
+                self.viscous_wall_jump(i, k, rik, r2),
             )
         } else {
             (0.0, [0.0; 2])
@@ -263,7 +273,7 @@ impl<K: Kernel> View<'_, K> {
         }
         let g = self.kernel.grad_factor(r2.sqrt());
         let kappa = self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
-        let dv = self.no_slip_jump(i, k);
+        let dv = self.viscous_wall_jump(i, k, rik, r2);
         dummy_walls::pair_force(v_i * self.wall_vol[k], g, 0.0, rik, kappa, dv)
     }
 
@@ -278,6 +288,18 @@ impl<K: Kernel> View<'_, K> {
         } else {
             let vk = self.wall_vel[k];
             [2.0 * (vi[0] - vk[0]), 2.0 * (vi[1] - vk[1])]
+        }
+    }
+
+    /// The jump of [`Self::no_slip_jump`] as the viscous pair force uses it: unchanged for
+    /// Morris' form, [`monaghan_viscosity::central_jump`] for the central one.
+    #[inline(always)]
+    fn viscous_wall_jump(&self, i: usize, k: usize, rik: [f64; 2], r2: f64) -> [f64; 2] {
+        let dv = self.no_slip_jump(i, k);
+        if self.c.central_wall_viscosity {
+            monaghan_viscosity::central_jump(dv, rik, r2)
+        } else {
+            dv
         }
     }
 

@@ -2,7 +2,7 @@
 
 use crate::SphError;
 use crate::geometry::{BodyMotion, ChannelEnds, ChannelGeometry, Cylinder, ParabolicInflow, Plate};
-use crate::params::{DensityDiffusion, FluidParams};
+use crate::params::{DensityDiffusion, FluidParams, ViscousForm};
 use fsi_cases::{Case, PlateModel};
 
 /// The channel, cylinder and plate of a case, with the inflow of its `[fluid]` table. An elastic
@@ -73,6 +73,11 @@ pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
         },
         ..FluidParams::default()
     };
+    p.viscous_form = match f.viscous_form {
+        fsi_cases::ViscousForm::Morris => ViscousForm::Morris,
+        fsi_cases::ViscousForm::Monaghan => ViscousForm::Monaghan,
+        fsi_cases::ViscousForm::MonaghanWallPairs => ViscousForm::MonaghanWallPairs,
+    };
     if !f.shifting {
         p.shifting = None;
     } else if let Some(s) = p.shifting.as_mut() {
@@ -107,6 +112,26 @@ mod tests {
         assert_eq!(
             tangential(&["fluid.shifting_at_walls=tangential", "fluid.shifting=false"]),
             None
+        );
+    }
+
+    /// `fluid.viscous_form` reaches the fluid parameters; Morris' form is the default.
+    #[test]
+    fn viscous_form_reaches_the_fluid_parameters() {
+        let path = fsi_cases::bundled_case_path("cfd2");
+        let form = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            let case = fsi_cases::Case::load(&path, &sets).unwrap();
+            params_from_case(&case).unwrap().viscous_form
+        };
+        assert_eq!(form(&[]), ViscousForm::Morris);
+        assert_eq!(
+            form(&["fluid.viscous_form=monaghan"]),
+            ViscousForm::Monaghan
+        );
+        assert_eq!(
+            form(&["fluid.viscous_form=monaghan_wall_pairs"]),
+            ViscousForm::MonaghanWallPairs
         );
     }
 }

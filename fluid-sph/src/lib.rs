@@ -24,6 +24,7 @@ mod error;
 pub mod from_case;
 pub mod geometry;
 pub mod kernel;
+pub mod monaghan_viscosity;
 pub mod morris_viscosity;
 pub mod params;
 pub mod particle_shifting;

@@ -79,6 +79,35 @@ pub enum WallViscosity {
     FreeSlip,
 }
 
+/// The viscous pair force (measured in fluid-sph/docs/validation.md, sessions 17–18).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousForm {
+    /// Morris, Fox & Zhu (1997) for every pair: the pair force along the velocity difference,
+    /// a discrete μ∇²u (`crate::morris_viscosity`). Its stress is not symmetric: through a
+    /// wall it transmits the traction μ(n·∇)u, and the fluid's angular momentum is not kept.
+    #[default]
+    Morris,
+    /// Monaghan (2005) and Cleary (1998) for every pair: the pair force along r_ij, a discrete
+    /// μ[∇²u + 2∇(∇·u)] (`crate::monaghan_viscosity`); central, so angular momentum is kept.
+    /// Its shear is transmitted 9–18 % low in the Couette cell.
+    Monaghan,
+    /// Morris' form between fluid particles, Monaghan's for the fluid–wall pairs.
+    MonaghanWallPairs,
+}
+
+impl ViscousForm {
+    /// Whether pairs of fluid particles take the central form.
+    pub fn central_fluid_pairs(self) -> bool {
+        self == ViscousForm::Monaghan
+    }
+
+    /// Whether fluid–wall pairs take the central form.
+    pub fn central_wall_pairs(self) -> bool {
+        matches!(self, ViscousForm::Monaghan | ViscousForm::MonaghanWallPairs)
+    }
+}
+
 /// Where a dummy wall particle's pressure and no-slip velocity come from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -142,6 +171,9 @@ pub struct FluidParams {
     /// p = ρ0 c0 (ū_out − Ū(t)), instead of p = 0 (which reflects the quarter-wave mode of the
     /// channel between the velocity inlet and the outlet); default true.
     pub non_reflecting_outlet: bool,
+    /// Form of the viscous pair force, default Morris' (`crate::morris_viscosity`).
+    #[serde(default)]
+    pub viscous_form: ViscousForm,
     /// Morris' regularisation η in r²/(r² + η h²) [-], default 0.01.
     pub viscosity_eta: f64,
     /// Normalise the viscous term by the particle's second kernel moment (corrects the 3.7 %
@@ -188,6 +220,7 @@ impl Default for FluidParams {
             wall_extrapolation: WallExtrapolation::Pairwise,
             mirror_wall_continuity: false,
             non_reflecting_outlet: true,
+            viscous_form: ViscousForm::Morris,
             viscosity_eta: 0.01,
             background_pressure: 0.0,
             laplacian_normalisation: true,

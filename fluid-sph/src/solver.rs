@@ -358,6 +358,8 @@ impl<K: Kernel> FluidSolver<K> {
             laplacian_normalisation: params.laplacian_normalisation,
             gradient_normalisation: params.gradient_normalisation,
             shepard_walls: params.wall_extrapolation == WallExtrapolation::Shepard,
+            central_viscosity: params.viscous_form.central_fluid_pairs(),
+            central_wall_viscosity: params.viscous_form.central_wall_pairs(),
         };
         // bodies are contiguous in the scene's boundary list
         let mut body_ranges = vec![0..0; scene.bodies.len()];

@@ -3,7 +3,9 @@
 use fluid_sph::FluidSolver;
 use fluid_sph::coupling::BodyKinematics;
 use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
-use fluid_sph::params::{FluidParams, ShiftingParams, WallExtrapolation, WallViscosity};
+use fluid_sph::params::{
+    FluidParams, ShiftingParams, ViscousForm, WallExtrapolation, WallViscosity,
+};
 use fluid_sph::scene::{AnnulusWall, ParticleKind, Scene};
 
 fn rng(seed: &mut u64) -> f64 {
@@ -243,19 +245,24 @@ fn check_hydrostatic(wall_extrapolation: WallExtrapolation) {
     );
 }
 
-/// Circular Couette flow between a fixed inner cylinder (R1 = 0.05 m, the Turek–Hron one, at
-/// R1/Δx = 20) and an outer one (R2 = 0.1 m) turning at 1 m/s, from the exact profile
-/// u_θ = A r + B/r: after 1 s (four viscous times (R2 − R1)²/ν) the profile is within 1 % of
-/// the wall speed in every radial bin of Δx, and the torque that the fluid puts on the fixed
-/// inner cylinder (tangential forces of its boundary particles times R1, mean over the last
-/// 0.5 s) is within 5 % of 4π μ |B| (it converges from below: −10.8 / −4.6 / −3.0 % at
-/// R1/Δx = 5 / 10 / 20, `taylor_couette` example). The torque on the turning outer wall is
-/// that of the traction μ ∂u_θ/∂r which Morris' viscous term μ∇²u transmits through a wall,
-/// not of the shear stress μ r ∂(u_θ/r)/∂r: the two differ by μ u_θ/r, so the outer wall's
-/// torque is T + 2π μ U R2 = 2.5 T; checked within 5 % of that (docs/validation.md,
-/// session 17).
-#[test]
-fn couette_cell_fixed_inner_cylinder_torque() {
+/// The Couette cell of the two tests below: a fixed inner cylinder (R1 = 0.05 m, the
+/// Turek–Hron one, at R1/Δx = 20) and an outer one (R2 = 0.1 m) turning at U = 1 m/s, started
+/// from the exact profile u_θ = A r + B/r and run for 1 s (four viscous times (R2 − R1)²/ν).
+struct CouetteCell {
+    /// Torque on the fixed inner cylinder (tangential forces of its boundary particles times
+    /// R1, mean over the last 0.5 s) [N m/m].
+    torque_inner: f64,
+    /// |torque| on the turning outer cylinder, likewise [N m/m].
+    torque_outer: f64,
+    /// The exact torque 4π μ |B| [N m/m].
+    exact: f64,
+    /// The torque T + 2π μ U R2 of the traction μ ∂u_θ/∂r [N m/m].
+    laplacian_traction: f64,
+    /// Mean u_θ minus the exact one, over U, in each radial bin of Δx, inner to outer.
+    profile_error: Vec<f64>,
+}
+
+fn couette_cell(viscous_form: ViscousForm) -> CouetteCell {
     let (r1, r2, u_wall, nu) = (0.05, 0.1, 1.0, 0.01);
     let params = FluidParams {
         dx: 0.0025,
@@ -263,6 +270,7 @@ fn couette_cell_fixed_inner_cylinder_torque() {
         u_ref: u_wall,
         sound_speed: 10.0 * u_wall,
         threads: 1,
+        viscous_form,
         ..FluidParams::default()
     };
     let omega2 = u_wall / r2;
@@ -315,24 +323,8 @@ fn couette_cell_fixed_inner_cylinder_torque() {
             samples += 1;
         }
     }
-    let torque = torque / samples as f64;
-    let torque_outer = torque_outer.abs() / samples as f64;
     let mu = params.rho0 * nu;
     let exact = 4.0 * std::f64::consts::PI * mu * b.abs();
-    let laplacian_traction = exact + 2.0 * std::f64::consts::PI * mu * u_wall * r2;
-    eprintln!(
-        "inner torque {torque:.5} N m/m, exact {exact:.5}; outer torque {torque_outer:.5}, \
-         with the Laplacian's traction {laplacian_traction:.5}"
-    );
-    assert!(
-        (torque / exact - 1.0).abs() < 0.05,
-        "torque on the fixed inner cylinder {torque} N m/m against {exact}"
-    );
-    assert!(
-        (torque_outer / laplacian_traction - 1.0).abs() < 0.05,
-        "torque on the turning outer cylinder {torque_outer} N m/m against \
-         {laplacian_traction} (T + 2π μ U R2)"
-    );
     let st = fluid.state();
     let nb = ((r2 - r1) / params.dx).round() as usize;
     let mut bins = vec![(0.0, 0usize); nb];
@@ -343,13 +335,82 @@ fn couette_cell_fixed_inner_cylinder_torque() {
         bins[k].0 += (-v[0] * y + v[1] * x) / r;
         bins[k].1 += 1;
     }
-    for (k, (sum, n)) in bins.iter().enumerate() {
-        let r = r1 + (k as f64 + 0.5) * params.dx;
-        let err = (sum / *n as f64 - (a * r + b / r)) / u_wall;
+    let profile_error = bins
+        .iter()
+        .enumerate()
+        .map(|(k, (sum, n))| {
+            let r = r1 + (k as f64 + 0.5) * params.dx;
+            (sum / *n as f64 - (a * r + b / r)) / u_wall
+        })
+        .collect();
+    let cell = CouetteCell {
+        torque_inner: torque / samples as f64,
+        torque_outer: torque_outer.abs() / samples as f64,
+        exact,
+        laplacian_traction: exact + 2.0 * std::f64::consts::PI * mu * u_wall * r2,
+        profile_error,
+    };
+    eprintln!(
+        "{viscous_form:?}: inner torque {:.5} N m/m, exact {:.5}; outer torque {:.5}, with the \
+         Laplacian's traction {:.5}; profile errors {:?}",
+        cell.torque_inner,
+        cell.exact,
+        cell.torque_outer,
+        cell.laplacian_traction,
+        cell.profile_error
+    );
+    cell
+}
+
+/// Circular Couette flow ([`couette_cell`]) with Morris' viscous form: the profile is within
+/// 1 % of the wall speed in every radial bin of Δx, and the torque on the fixed inner cylinder
+/// is within 5 % of 4π μ |B| (it converges from below: −10.8 / −4.6 / −3.0 % at R1/Δx = 5 /
+/// 10 / 20, `taylor_couette` example). The torque on the turning outer wall is that of the
+/// traction μ ∂u_θ/∂r which Morris' viscous term μ∇²u transmits through a wall, not of the
+/// shear stress μ r ∂(u_θ/r)/∂r: the two differ by μ u_θ/r, so the outer wall's torque is
+/// T + 2π μ U R2 = 2.5 T; checked within 5 % of that (docs/validation.md, session 17).
+#[test]
+fn couette_cell_fixed_inner_cylinder_torque() {
+    let cell = couette_cell(ViscousForm::Morris);
+    assert!(
+        (cell.torque_inner / cell.exact - 1.0).abs() < 0.05,
+        "torque on the fixed inner cylinder {} N m/m against {}",
+        cell.torque_inner,
+        cell.exact
+    );
+    assert!(
+        (cell.torque_outer / cell.laplacian_traction - 1.0).abs() < 0.05,
+        "torque on the turning outer cylinder {} N m/m against {} (T + 2π μ U R2)",
+        cell.torque_outer,
+        cell.laplacian_traction
+    );
+    for (k, err) in cell.profile_error.iter().enumerate() {
         assert!(
             err.abs() < 0.01,
-            "u_θ at r − R1 = {:.4} m off by {err} of the wall speed",
-            r - r1
+            "u_θ in radial bin {k} off by {err} of the wall speed"
+        );
+    }
+}
+
+/// The Couette cell ([`couette_cell`]) with Monaghan's central form for the fluid–wall pairs
+/// (`ViscousForm::MonaghanWallPairs`): the torque on the fixed inner cylinder is within 5 % of
+/// 4π μ |B| (measured −2.2 %, Morris' form −3.0 %). Its no-slip is weaker: the fluid slips
+/// forward beside the fixed wall and lags the turning one, by up to 1.1 and 2.7 % of the wall
+/// speed (Morris' form: under 0.9 % everywhere), so the profile is checked within 3 %
+/// (docs/validation.md, session 18).
+#[test]
+fn couette_cell_with_central_wall_pairs() {
+    let cell = couette_cell(ViscousForm::MonaghanWallPairs);
+    assert!(
+        (cell.torque_inner / cell.exact - 1.0).abs() < 0.05,
+        "torque on the fixed inner cylinder {} N m/m against {}",
+        cell.torque_inner,
+        cell.exact
+    );
+    for (k, err) in cell.profile_error.iter().enumerate() {
+        assert!(
+            err.abs() < 0.03,
+            "u_θ in radial bin {k} off by {err} of the wall speed"
         );
     }
 }
