@@ -92,7 +92,10 @@ pub enum ViscousForm {
     /// μ[∇²u + 2∇(∇·u)] (`crate::monaghan_viscosity`); central, so angular momentum is kept.
     /// Its shear is transmitted 9–18 % low in the Couette cell.
     Monaghan,
-    /// Morris' form between fluid particles, Monaghan's for the fluid–wall pairs.
+    /// Morris' form between fluid particles, Monaghan's for the fluid–wall pairs. Measured
+    /// (session 18): at D/20 CFD1, CFD2 and DFG 2D-1 within 1.3 % of their references (Morris:
+    /// 3–7 % high), at D/10 CFD2 6.8 % low; the no-slip is weaker (the Couette fluid slips by
+    /// 2.7 % of the wall speed at R1/Δx = 20, 1.4 % at 40).
     MonaghanWallPairs,
 }
 
