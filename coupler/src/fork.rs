@@ -10,8 +10,12 @@
 //! Only settings that do not change what the saved state *means* may differ from the parent's
 //! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap), the solid's
 //! generalized-α spectral radius `solid.rho_inf` (the saved state u, v, a is the same for any
-//! ρ∞; only how the next steps damp high frequencies changes) and the run's end time and output
-//! intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
+//! ρ∞; only how the next steps damp high frequencies changes), three of the fluid's method
+//! coefficients (`fluid.sound_speed`, `fluid.viscous_form`, `fluid.density_diffusion`: the
+//! saved particles mean the same flow under each; for another sound speed the density field is
+//! rescaled so that the pressure field is kept, see
+//! [`fluid_sph::coupling::FluidCheckpoint::rescale_sound_speed`]) and the run's end time and
+//! output intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
 //! would need a different state; such a difference is an error naming the key. What the
 //! coupler's own state keeps and resets is described at [`crate::fsi_run::fork_checkpoint`].
 
@@ -26,6 +30,9 @@ use crate::fsi_run::{ForkStart, FsiRunError, fork_checkpoint};
 pub const FORKABLE: &[&str] = &[
     "coupling.",
     "solid.rho_inf",
+    "fluid.sound_speed",
+    "fluid.viscous_form",
+    "fluid.density_diffusion",
     "run.end_time",
     "run.output_interval",
     "run.probe_interval",
@@ -50,9 +57,9 @@ pub enum ForkError {
     /// A setting other than [`FORKABLE`] differs from the parent's.
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
-         may only change coupling.*, solid.rho_inf and run.end_time/output_interval/\
-         probe_interval/checkpoint_interval (the saved state depends on everything else); start a new run \
-         for another {key}"
+         may only change coupling.*, solid.rho_inf, fluid.sound_speed/viscous_form/\
+         density_diffusion and run.end_time/output_interval/probe_interval/checkpoint_interval \
+         (the saved state depends on everything else); start a new run for another {key}"
     )]
     NotForkable {
         /// The parent run directory.
@@ -227,11 +234,14 @@ mod tests {
     }
 
     #[test]
-    fn only_coupling_integrator_and_output_keys_are_forkable() {
+    fn only_coupling_integrator_fluid_method_and_output_keys_are_forkable() {
         for k in [
             "coupling.window",
             "coupling.scheme",
             "solid.rho_inf",
+            "fluid.sound_speed",
+            "fluid.viscous_form",
+            "fluid.density_diffusion",
             "run.end_time",
             "run.probe_interval",
         ] {
@@ -239,6 +249,9 @@ mod tests {
         }
         for k in [
             "fluid.dx",
+            "fluid.h_over_dx",
+            "fluid.density",
+            "fluid.viscosity",
             "solid.model",
             "solid.density",
             "solid.shear_modulus",

@@ -25,6 +25,7 @@ use crate::acceleration::{
 };
 use crate::checkpoint;
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
+use crate::participants::fluid::FluidRestart;
 use crate::participants::{FLUID, INTERFACE_VALUES_PER_POINT};
 use crate::protocol::Command;
 use crate::transport::ipc::{
@@ -975,6 +976,14 @@ pub fn fork_checkpoint(
             parent.display()
         )));
     }
+    let sound_speeds = match (parent_case.fluid.as_ref(), case.fluid.as_ref()) {
+        (Some(a), Some(b)) => Some((
+            a.density,
+            a.resolved_sound_speed(),
+            b.resolved_sound_speed(),
+        )),
+        _ => None,
+    };
     for name in [FLUID, solid.name()] {
         let src = checkpoint::participant_file(parent, name, header.window);
         let dst = checkpoint::participant_file(run_dir.path(), name, index);
@@ -984,7 +993,21 @@ pub fn fork_checkpoint(
             window: index,
             t,
         };
-        checkpoint::copy_with_header(&src, &dst, parent_case.hash(), &new)?;
+        match sound_speeds {
+            Some((rho0, c_from, c_to)) if name == FLUID && c_from.to_bits() != c_to.to_bits() => {
+                let (_, mut state): (_, FluidRestart) =
+                    checkpoint::read_file(&src, FLUID, parent_case.hash())?;
+                state.rescale_sound_speed(rho0, c_from, c_to);
+                checkpoint::write_file(&dst, &new, &state)?;
+                reset.push(format!(
+                    "fluid density field rescaled to the sound speed {c_to} m/s (parent \
+                     {c_from} m/s), keeping its pressure"
+                ));
+            }
+            _ => {
+                checkpoint::copy_with_header(&src, &dst, parent_case.hash(), &new)?;
+            }
+        }
     }
 
     // Fresh logs with their headers.

@@ -108,6 +108,25 @@ pub struct FluidCheckpoint {
     pub(crate) driven: DrivenBodies,
 }
 
+impl FluidCheckpoint {
+    /// Re-expresses the saved state for the sound speed `c0_to` [m/s] instead of `c0_from`,
+    /// keeping its pressure field.
+    ///
+    /// With the linear equation of state p = c0² (ρ − ρ0) + p_b, the same pressure at the new
+    /// sound speed c0' needs ρ' − ρ0 = (c0 / c0')² (ρ − ρ0); dρ/dt is scaled by the same factor
+    /// (at a given flow the continuity pass' ∇·u falls as 1/c0²). Velocities, positions and
+    /// boundary kinematics are unchanged. Without this a changed c0 would turn the saved
+    /// density field into a pressure (c0'/c0)² times the flow's, an acoustic shock at the
+    /// first step. Used by `fsi run --fork-from` with another `fluid.sound_speed`.
+    pub fn rescale_sound_speed(&mut self, rho0: f64, c0_from: f64, c0_to: f64) {
+        let factor = (c0_from / c0_to).powi(2);
+        for (rho, drho) in self.state.rho.iter_mut().zip(&mut self.state.drho) {
+            *rho = rho0 + (*rho - rho0) * factor;
+            *drho *= factor;
+        }
+    }
+}
+
 impl<K: Kernel> FluidSolver<K> {
     fn driven_body(&self, body: usize) -> Result<std::ops::Range<usize>, SphError> {
         match self.bodies.get(body) {

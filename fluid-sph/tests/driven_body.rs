@@ -159,3 +159,47 @@ fn bad_kinematics_rejected() {
             .is_err()
     );
 }
+
+/// A checkpoint re-expressed for another sound speed keeps every particle's pressure, and
+/// the solver built with that sound speed restores it.
+#[test]
+fn rescaled_checkpoint_keeps_the_pressure_field() {
+    let (s, p) = scene(BodyMotion::Fixed);
+    let mut slow = FluidSolver::new(s, p.clone()).unwrap();
+    for (k, x) in slow.velocities_mut().iter_mut().enumerate() {
+        x[0] = 0.05 * ((k % 7) as f64 / 7.0);
+    }
+    slow.advance_to(0.01).unwrap();
+    let p_slow: Vec<f64> = slow
+        .state()
+        .rho
+        .iter()
+        .map(|&r| slow.pressure_of(r))
+        .collect();
+    let spread = p_slow.iter().fold(0.0f64, |a, &q| a.max(q.abs()));
+    assert!(spread > 0.0, "the flow made no pressure");
+
+    let mut cp = slow.checkpoint();
+    cp.rescale_sound_speed(p.rho0, p.sound_speed, 2.0 * p.sound_speed);
+    let (s, _) = scene(BodyMotion::Fixed);
+    let fast_params = FluidParams {
+        sound_speed: 2.0 * p.sound_speed,
+        ..p
+    };
+    let mut fast = FluidSolver::new(s, fast_params).unwrap();
+    fast.restore_checked(&cp).unwrap();
+    let st = fast.state();
+    assert_eq!(st.vel, slow.state().vel);
+    assert_eq!(st.pos, slow.state().pos);
+    for (k, (&r, &q)) in st.rho.iter().zip(&p_slow).enumerate() {
+        let q_fast = fast.pressure_of(r);
+        assert!(
+            (q_fast - q).abs() <= 1e-9 * spread,
+            "particle {k}: pressure {q_fast} Pa after rescaling, {q} Pa before"
+        );
+    }
+    // The density deviations are a quarter of the slow fluid's.
+    let dev = |rho: &[f64]| rho.iter().map(|r| (r - p.rho0).abs()).sum::<f64>();
+    let ratio = dev(&fast.state().rho) / dev(&slow.state().rho);
+    assert!((ratio - 0.25).abs() < 1e-9, "deviation ratio {ratio}");
+}

@@ -137,6 +137,33 @@ fn a_fork_continues_the_parent_and_a_changed_window_resets_the_predictor() {
     assert!(fj.contains("\"window\": 4"), "{fj}");
 }
 
+/// A fork may change the fluid's sound speed: it runs, its density field is rescaled to keep
+/// the parent's pressure (fork.json says so; the rescaling itself is tested in
+/// fluid-sph/tests/driven_body.rs), and it names the change. (Its forces are not compared with
+/// the parent's: at t = 4 ms the parent's flow is still the acoustic start-up, which a faster
+/// sound speed changes within the first window.)
+#[test]
+fn a_fork_may_change_the_sound_speed_and_rescales_the_density() {
+    let dir = scratch_dir("sweep-c0");
+    let case = fsi_cases::Case::load(&parent().join("case.toml"), &[]).unwrap();
+    let c0 = case.fluid.as_ref().unwrap().resolved_sound_speed();
+    let fast = dir.join("fast");
+    let set = format!("fluid.sound_speed={}", 2.0 * c0);
+    let o = fork(&fast, &[&set, "run.end_time=0.005"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let fj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fast.join("fork.json")).unwrap()).unwrap();
+    let reset = fj["start"]["reset"].to_string();
+    assert!(reset.contains("density field rescaled"), "{fj}");
+    assert!(
+        fj["changes"].to_string().contains("fluid.sound_speed"),
+        "{fj}"
+    );
+    let s = read_summary(&fast);
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["coupling"]["windows"], 2);
+}
+
 #[test]
 fn a_fork_refuses_state_defining_keys_and_windows_off_the_checkpoint() {
     let dir = scratch_dir("sweep-refuse");

@@ -58,6 +58,14 @@ pub struct FluidRestart {
     walls_pvd: Vec<(f64, String)>,
 }
 
+impl FluidRestart {
+    /// The same state for the sound speed `c0_to` instead of `c0_from` [m/s], its pressure
+    /// field kept ([`FluidCheckpoint::rescale_sound_speed`]).
+    pub fn rescale_sound_speed(&mut self, rho0: f64, c0_from: f64, c0_to: f64) {
+        self.solver.rescale_sound_speed(rho0, c0_from, c0_to);
+    }
+}
+
 impl DiskCheckpoint for FluidServer {
     type State = FluidRestart;
 
