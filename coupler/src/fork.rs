@@ -10,9 +10,10 @@
 //! Only settings that do not change what the saved state *means* may differ from the parent's
 //! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap), the solid's
 //! generalized-α spectral radius `solid.rho_inf` (the saved state u, v, a is the same for any
-//! ρ∞; only how the next steps damp high frequencies changes), three of the fluid's method
-//! coefficients (`fluid.sound_speed`, `fluid.viscous_form`, `fluid.density_diffusion`: the
-//! saved particles mean the same flow under each; for another sound speed the density field is
+//! ρ∞; only how the next steps damp high frequencies changes), the fluid's method knobs
+//! (`fluid.sound_speed`, `fluid.viscous_form`, `fluid.density_diffusion`, `fluid.shifting`,
+//! `fluid.shifting_at_walls`, `fluid.cfl`: the saved particles mean the same flow under each;
+//! for another sound speed the density field is
 //! rescaled so that the pressure field is kept, see
 //! [`fluid_sph::coupling::FluidCheckpoint::rescale_sound_speed`]) and the run's end time and
 //! output intervals ([`FORKABLE`]). A different Δx, material, geometry or solid model
@@ -33,6 +34,9 @@ pub const FORKABLE: &[&str] = &[
     "fluid.sound_speed",
     "fluid.viscous_form",
     "fluid.density_diffusion",
+    "fluid.shifting",
+    "fluid.shifting_at_walls",
+    "fluid.cfl",
     "run.end_time",
     "run.output_interval",
     "run.probe_interval",
@@ -58,7 +62,8 @@ pub enum ForkError {
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
          may only change coupling.*, solid.rho_inf, fluid.sound_speed/viscous_form/\
-         density_diffusion and run.end_time/output_interval/probe_interval/checkpoint_interval \
+         density_diffusion/shifting/shifting_at_walls/cfl and \
+         run.end_time/output_interval/probe_interval/checkpoint_interval \
          (the saved state depends on everything else); start a new run for another {key}"
     )]
     NotForkable {
@@ -242,6 +247,9 @@ mod tests {
             "fluid.sound_speed",
             "fluid.viscous_form",
             "fluid.density_diffusion",
+            "fluid.shifting",
+            "fluid.shifting_at_walls",
+            "fluid.cfl",
             "run.end_time",
             "run.probe_interval",
         ] {
