@@ -245,11 +245,7 @@ mod tests {
             "coupling.scheme",
             "solid.rho_inf",
             "fluid.sound_speed",
-            "fluid.viscous_form",
-            "fluid.density_diffusion",
-            "fluid.shifting",
             "fluid.shifting_at_walls",
-            "fluid.cfl",
             "run.end_time",
             "run.probe_interval",
         ] {

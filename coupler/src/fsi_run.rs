@@ -976,12 +976,12 @@ pub fn fork_checkpoint(
             parent.display()
         )));
     }
-    let sound_speeds = match (parent_case.fluid.as_ref(), case.fluid.as_ref()) {
-        (Some(a), Some(b)) => Some((
-            a.density,
-            a.resolved_sound_speed(),
-            b.resolved_sound_speed(),
-        )),
+    // (ρ0, c0 of the parent, c0 of the fork) when the fork changes the sound speed.
+    let rescale = match (parent_case.fluid.as_ref(), case.fluid.as_ref()) {
+        (Some(a), Some(b)) => {
+            let (from, to) = (a.resolved_sound_speed(), b.resolved_sound_speed());
+            (from.to_bits() != to.to_bits()).then_some((a.density, from, to))
+        }
         _ => None,
     };
     for name in [FLUID, solid.name()] {
@@ -993,8 +993,8 @@ pub fn fork_checkpoint(
             window: index,
             t,
         };
-        match sound_speeds {
-            Some((rho0, c_from, c_to)) if name == FLUID && c_from.to_bits() != c_to.to_bits() => {
+        match rescale {
+            Some((rho0, c_from, c_to)) if name == FLUID => {
                 let (_, mut state): (_, FluidRestart) =
                     checkpoint::read_file(&src, FLUID, parent_case.hash())?;
                 state.rescale_sound_speed(rho0, c_from, c_to);
