@@ -1,16 +1,23 @@
-//! `cargo run --release -p fluid-sph --example forced_plate -- CASE.toml OUT_PREFIX SETTLE_S FREQ_HZ HOLD_CYCLES AMPLITUDES_M [KEY=VALUE]...`
+//! `cargo run --release -p fluid-sph --example forced_plate -- CASE.toml OUT_PREFIX SETTLE_S MOTION HOLD_CYCLES AMPLITUDES [KEY=VALUE]...`
 //!
-//! The fluid of a coupled case alone, with the elastic plate moved along a prescribed
-//! flapping motion instead of by the structural solver: a diagnostic that separates the
-//! fluid's response to a given plate motion from the coupled dynamics. In a periodic state of
-//! the undamped coupled system the fluid does no net work on the plate over a cycle, so the
-//! net work per cycle W(A) of a motion of tip amplitude A says on which side of that balance
-//! A lies (W > 0: the fluid feeds the motion, the free plate would swing further). Comparing
-//! W(A) across resolutions asks whether a resolution's larger free amplitude comes from the
-//! fluid's forcing alone.
+//! The fluid of a coupled case alone, with the elastic plate moved along a prescribed periodic
+//! motion instead of by the structural solver: a diagnostic that separates the fluid's response
+//! to a given plate motion from the coupled dynamics. In a periodic state of the undamped
+//! coupled system the fluid does no net work on the plate over a cycle, so the net work per
+//! cycle W of a motion says which way the free plate would go from it (W > 0: the fluid feeds
+//! the motion, the free plate would swing further). Comparing W of one motion across
+//! resolutions asks whether a resolution's larger free amplitude comes from the fluid's
+//! forcing alone (docs/fsi.md, "FSI2: the fluid's work on a prescribed plate motion").
 //!
-//! The motion is the first cantilever mode of an Euler–Bernoulli beam, clamped where the
-//! plate leaves the cylinder (x₀ = c_x + √(r² − (t/2)²)) and free at the tip (length L):
+//! `MOTION` is one of ([`PlateMotion`]):
+//! - `replay:SHAPE.csv`: a coupled run's plate motion, fitted per FEM node as a Fourier series
+//!   by `docs/scripts/plate_shape_fit.py` ([`Replayed`]); the amplitudes are scale factors
+//!   (1 = the fitted motion);
+//! - `mode1:FREQ_HZ`: the first cantilever mode of an Euler–Bernoulli beam, a standing wave
+//!   ([`FirstMode`]); the amplitudes are tip amplitudes [m].
+//!
+//! First mode, clamped where the plate leaves the cylinder (x₀ = c_x + √(r² − (t/2)²)) and free
+//! at the tip (length L):
 //!   w(x, t) = A(t) φ(ξ)/φ(1) sin(2π f τ),  ξ = (x − x₀)/L,  τ = t − t_settle,
 //!   φ(ξ) = cosh βξ − cos βξ − σ (sinh βξ − sin βξ),  β = 1.875104,
 //!   σ = (cosh β + cos β)/(sinh β + sin β)
@@ -18,22 +25,22 @@
 //! plate moves by
 //!   u_x = −(Y − y_c) ∂w/∂x − ½ ∫_{x₀}^{X} (∂w/∂x)² dx,   u_y = w(X, t)
 //! (plane sections stay plane and normal to the mid-line; the second term keeps the mid-line
-//! inextensible to second order, which gives the tip its u_x(A) ≈ −A²·0.6/L). Points with
+//! inextensible to second order, which gives the tip its u_x(A) ≈ −0.58 A²/L). Points with
 //! X ≤ x₀ (inside the cylinder) stay fixed.
 //!
-//! Schedule: the plate is held still until `SETTLE_S` (the inflow's ramp and the wake's start),
-//! then for each amplitude A_k of `AMPLITUDES_M` (comma-separated, metres) one cycle blends the
-//! amplitude from A_{k−1} (0 for the first) to A_k with a cosine, and `HOLD_CYCLES` cycles
-//! hold it. Windows are the case's `coupling.window`; the kinematics are set at every window
-//! end, linear in time inside the window as in a coupled run.
+//! Schedule ([`Schedule`]): the plate is held still until `SETTLE_S` (the inflow's ramp and the
+//! wake's start), then for each amplitude of `AMPLITUDES` (comma-separated) one cycle blends
+//! the amplitude from the previous one (0 for the first) with a cosine, and `HOLD_CYCLES`
+//! cycles hold it. Windows are the case's `coupling.window`; the kinematics are set at every
+//! window end, linear in time inside the window as in a coupled run.
 //!
-//! Writes `OUT_PREFIX.windows.csv` (per window: t, tip u_x, u_y, plate force, fluid power on
-//! the plate) and `OUT_PREFIX.cycles.csv` (per cycle: amplitude, net fluid work on the plate
-//! W = Σ_windows Σ_p F̄_p·Δx_p [J/m], split into the particles above and below the mid-line and
-//! the last tenth of the length, mean and half-range of the plate's lift and drag and of the
-//! whole obstacle's), and prints the cycle rows. `KEY=VALUE` overrides a case key as `--set`
-//! does (`fluid.dx=0.005`); the fluid's thread count is the environment variable
-//! `FORCED_PLATE_THREADS` (default 1).
+//! Writes `OUT_PREFIX.windows.csv` (per window: t, tip u_x, u_y, plate force, obstacle force,
+//! fluid power on the plate) and `OUT_PREFIX.cycles.csv` (per cycle: amplitude, net fluid work
+//! on the plate W = Σ_windows Σ_p F̄_p·Δx_p [J/m], split into the particles above and below the
+//! mid-line and the last tenth of the length, mean and half-range of the plate's lift and drag
+//! and of the whole obstacle's, the tip's mean u_x and half-range of u_y [mm]), and prints the
+//! cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`); the
+//! fluid's thread count is the environment variable `FORCED_PLATE_THREADS` (default 1).
 
 use fluid_sph::coupling::BodyKinematics;
 use fluid_sph::params::FluidParams;
