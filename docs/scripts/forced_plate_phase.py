@@ -15,29 +15,7 @@ import csv
 import math
 import sys
 
-
-def fit(ts, ys, w, harmonics=3):
-    """Least-squares Fourier coefficients [a0, c1, s1, c2, s2, ...] (normal equations)."""
-    rows = []
-    for t in ts:
-        r = [1.0]
-        for k in range(1, harmonics + 1):
-            r += [math.cos(k * w * t), math.sin(k * w * t)]
-        rows.append(r)
-    n = len(rows[0])
-    a = [[sum(r[i] * r[j] for r in rows) for j in range(n)] + [sum(r[i] * y for r, y in zip(rows, ys))]
-         for i in range(n)]
-    for c in range(n):
-        p = max(range(c, n), key=lambda r: abs(a[r][c]))
-        a[c], a[p] = a[p], a[c]
-        for r in range(c + 1, n):
-            f = a[r][c] / a[c][c]
-            for k in range(c, n + 1):
-                a[r][k] -= f * a[c][k]
-    x = [0.0] * n
-    for r in range(n - 1, -1, -1):
-        x[r] = (a[r][n] - sum(a[r][k] * x[k] for k in range(r + 1, n))) / a[r][r]
-    return x
+from fourier_lsq import fit
 
 
 def main():
@@ -69,4 +47,5 @@ def main():
                  math.hypot(c[5], c[6])))
 
 
-main()
+if __name__ == '__main__':
+    main()

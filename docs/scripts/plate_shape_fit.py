@@ -22,6 +22,8 @@ import os
 import re
 import sys
 
+from fourier_lsq import derivative_row, normal_matrix, row, solve_normal
+
 
 def arrays(path):
     """(time, reference points, displacements, velocities) of one plate snapshot."""
@@ -35,23 +37,6 @@ def arrays(path):
     pts, u, v = vec('Points'), vec('displacement'), vec('velocity')
     ref = [(p[0] - d[0], p[1] - d[1]) for p, d in zip(pts, u)]
     return t, ref, u, v
-
-
-def solve(a, b):
-    """Gaussian elimination with partial pivoting, a x = b (a: list of rows)."""
-    n = len(b)
-    m = [row[:] + [b[i]] for i, row in enumerate(a)]
-    for c in range(n):
-        p = max(range(c, n), key=lambda r: abs(m[r][c]))
-        m[c], m[p] = m[p], m[c]
-        for r in range(c + 1, n):
-            f = m[r][c] / m[c][c]
-            for k in range(c, n + 1):
-                m[r][k] -= f * m[c][k]
-    x = [0.0] * n
-    for r in range(n - 1, -1, -1):
-        x[r] = (m[r][n] - sum(m[r][k] * x[k] for k in range(r + 1, n))) / m[r][r]
-    return x
 
 
 def main():
@@ -68,25 +53,16 @@ def main():
         sys.exit('%d snapshots in [%g, %g] s: too few for %d harmonics' % (len(snaps), t0, t1, harmonics))
     w = 2 * math.pi * freq
     ref = snaps[0][1]
-    n_unknown = 2 * harmonics + 1
     # rows of the design matrix: displacement rows and velocity rows (/w)
-    rows_u, rows_v = [], []
-    for t, _, _, _ in snaps:
-        ru, rv = [1.0], [0.0]
-        for k in range(1, harmonics + 1):
-            ru += [math.cos(k * w * t), math.sin(k * w * t)]
-            rv += [-k * math.sin(k * w * t), k * math.cos(k * w * t)]
-        rows_u.append(ru)
-        rows_v.append(rv)
-    rows = rows_u + rows_v
-    ata = [[sum(r[i] * r[j] for r in rows) for j in range(n_unknown)] for i in range(n_unknown)]
+    rows = [row(t, w, harmonics) for t, _, _, _ in snaps] + \
+        [derivative_row(t, w, harmonics) for t, _, _, _ in snaps]
+    ata = normal_matrix(rows)
     coeffs, res2, sig2 = [], 0.0, 0.0
     for node in range(len(ref)):
         per_node = []
         for comp in range(2):
             rhs_vals = [s[2][node][comp] for s in snaps] + [s[3][node][comp] / w for s in snaps]
-            atb = [sum(r[i] * y for r, y in zip(rows, rhs_vals)) for i in range(n_unknown)]
-            x = solve(ata, atb)
+            x = solve_normal(ata, rows, rhs_vals)
             for r, y in zip(rows, rhs_vals):
                 res2 += (sum(a * b for a, b in zip(r, x)) - y) ** 2
             mean = sum(rhs_vals[:len(snaps)]) / len(snaps)
@@ -113,6 +89,15 @@ def main():
     print('tip node (%.4f, %.4f): u_y mean %.2f mm, first harmonic %.2f mm, third %.2f mm'
           % (ref[tip][0], ref[tip][1], cy[0] * 1e3, math.hypot(cy[1], cy[2]) * 1e3,
              math.hypot(cy[5], cy[6]) * 1e3 if harmonics >= 3 else 0.0))
+    # 1/2 w^2 int |U1|^2 dx along the mid-line (trapezoidal over the stations); times rho_s h it
+    # is the largest kinetic energy per metre of depth of the first harmonic's u_y
+    mid = [coeffs[i * (ny + 1) + ny // 2][1] for i in range(nx + 1)]
+    xs = [ref[i * (ny + 1) + ny // 2][0] for i in range(nx + 1)]
+    u1 = [math.hypot(c[1], c[2]) ** 2 for c in mid]
+    integral = sum(0.5 * (u1[i] + u1[i + 1]) * (xs[i + 1] - xs[i]) for i in range(nx))
+    print('first harmonic of u_y on the mid-line: w^2/2 int |U1|^2 dx = %.5f m^3/s^2 '
+          '(times rho_s h: the kinetic energy per metre of depth)' % (0.5 * w * w * integral))
 
 
-main()
+if __name__ == '__main__':
+    main()
