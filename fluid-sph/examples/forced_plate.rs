@@ -1,4 +1,4 @@
-//! `cargo run --release -p fluid-sph --example forced_plate -- CASE.toml OUT_PREFIX SETTLE_S MOTION HOLD_CYCLES AMPLITUDES [KEY=VALUE]...`
+//! `cargo run --release -p fluid-sph --example forced_plate -- CASE.toml OUT_PREFIX SETTLE_S MOTION HOLD_CYCLES AMPLITUDES [KEY=VALUE]... [FIELD:=JSON]...`
 //!
 //! The fluid of a coupled case alone, with the elastic plate moved along a prescribed periodic
 //! motion instead of by the structural solver: a diagnostic that separates the fluid's response
@@ -39,7 +39,9 @@
 //! on the plate W = Σ_windows Σ_p F̄_p·Δx_p [J/m], split into the particles above and below the
 //! mid-line and the last tenth of the length, mean and half-range of the plate's lift and drag
 //! and of the whole obstacle's, the tip's mean u_x and half-range of u_y [mm]), and prints the
-//! cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`); the
+//! cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`),
+//! `FIELD:=JSON` a fluid knob that the case schema does not expose, by its serde name in
+//! [`FluidParams`] (`shifting:=null`, `shifting.r:=0`; `FluidParams::with_overrides`); the
 //! fluid's thread count is the environment variable `FORCED_PLATE_THREADS` (default 1).
 
 use fluid_sph::coupling::BodyKinematics;
@@ -365,12 +367,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 6 {
         return Err(
-            "usage: CASE OUT_PREFIX SETTLE_S MOTION HOLD_CYCLES AMPLITUDES [KEY=VALUE]... \
+            "usage: CASE OUT_PREFIX SETTLE_S MOTION HOLD_CYCLES AMPLITUDES [KEY=VALUE]... [FIELD:=JSON]... \
              (MOTION: mode1:FREQ_HZ or replay:SHAPE.csv)"
                 .into(),
         );
     }
-    let case = fsi_cases::Case::load(std::path::Path::new(&a[0]), &a[6..])?;
+    let (field_sets, case_sets): (Vec<&String>, Vec<&String>) =
+        a[6..].iter().partition(|s| s.contains(":="));
+    let case_sets: Vec<String> = case_sets.into_iter().cloned().collect();
+    let case = fsi_cases::Case::load(std::path::Path::new(&a[0]), &case_sets)?;
     let settle: f64 = a[2].parse()?;
     let hold: usize = a[4].parse()?;
     let amps: Vec<f64> = a[5]
@@ -388,7 +393,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let params = FluidParams {
         threads,
         ..from_case::params_from_case(&case)?
-    };
+    }
+    .with_overrides(&field_sets)?;
+    if !field_sets.is_empty() {
+        eprintln!(
+            "forced plate: fluid parameters {}",
+            serde_json::to_string(&params)?
+        );
+    }
     let plate = geom.plate.ok_or("the case has no plate")?;
     let cyl = geom.cylinder.ok_or("the case has no cylinder")?;
     let window = case
