@@ -38,7 +38,8 @@
 //! fluid power on the plate) and `OUT_PREFIX.cycles.csv` (per cycle: amplitude, net fluid work
 //! on the plate W = Σ_windows Σ_p F̄_p·Δx_p [J/m], split into the particles above and below the
 //! mid-line and the last tenth of the length, mean and half-range of the plate's lift and drag
-//! and of the whole obstacle's, the tip's mean u_x and half-range of u_y [mm]), and prints the
+//! and of the whole obstacle's, the tip's mean u_x and half-range of u_y [mm], and last the
+//! viscous part of W, from the viscous pair forces of the fluid–wall pairs), and prints the
 //! cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`),
 //! `FIELD:=JSON` a fluid knob that the case schema does not expose, by its serde name in
 //! [`FluidParams`] (`shifting:=null`, `shifting.r:=0`; `FluidParams::with_overrides`); the
@@ -351,6 +352,8 @@ struct Cycle {
     work_top: f64,
     work_bottom: f64,
     work_tip: f64,
+    /// The viscous part of `work` (the pressure part is the rest).
+    work_viscous: f64,
     time: f64,
     plate: Vec<[f64; 2]>,
     obstacle: Vec<[f64; 2]>,
@@ -470,7 +473,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let mut cycles_csv =
         std::io::BufWriter::new(std::fs::File::create(format!("{}.cycles.csv", a[1]))?);
-    let header = "cycle,t_start,amplitude,work,work_top,work_bottom,work_tip_tenth,plate_lift_mean,plate_lift_half_range,plate_drag_mean,plate_drag_half_range,lift_mean,lift_half_range,drag_mean,drag_half_range,tip_ux_mean_mm,tip_uy_half_range_mm";
+    let header = "cycle,t_start,amplitude,work,work_top,work_bottom,work_tip_tenth,plate_lift_mean,plate_lift_half_range,plate_drag_mean,plate_drag_half_range,lift_mean,lift_half_range,drag_mean,drag_half_range,tip_ux_mean_mm,tip_uy_half_range_mm,work_viscous";
     writeln!(cycles_csv, "{header}")?;
     println!("{header}");
 
@@ -498,14 +501,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fluid.set_body_kinematics(body, t0, start.clone(), t1, end.clone())?;
         let f = fluid.advance_window(body, t1 - t0)?;
         // work of the window-averaged forces along the window's displacement
-        let (mut work, mut top, mut bottom, mut tipw) = (0.0, 0.0, 0.0, 0.0);
-        for (p, fp) in f.per_particle.iter().enumerate() {
+        let (mut work, mut top, mut bottom, mut tipw, mut visc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for (p, (fp, fv)) in f
+            .per_particle
+            .iter()
+            .zip(&f.per_particle_viscous)
+            .enumerate()
+        {
             let dx = [
                 end.pos[p][0] - start.pos[p][0],
                 end.pos[p][1] - start.pos[p][1],
             ];
             let dw = fp[0] * dx[0] + fp[1] * dx[1];
             work += dw;
+            visc += fv[0] * dx[0] + fv[1] * dx[1];
             if reference[p][1] > yc {
                 top += dw;
             } else {
@@ -544,6 +553,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cycle.work_top += top;
         cycle.work_bottom += bottom;
         cycle.work_tip += tipw;
+        cycle.work_viscous += visc;
         cycle.time += t1 - t0;
         cycle.plate.push(f.total);
         cycle.obstacle.push(obstacle);
@@ -583,14 +593,15 @@ fn emit(
     let (uxm, _) = mean_half_range(&column(&cycle.tip, 0));
     let (_, uyr) = mean_half_range(&column(&cycle.tip, 1));
     let row = format!(
-        "{c},{t_start:.4},{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{lm:.4},{lr:.4},{dm:.4},{dr:.4},{olm:.4},{olr:.4},{odm:.4},{odr:.4},{:.3},{:.3}",
+        "{c},{t_start:.4},{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{lm:.4},{lr:.4},{dm:.4},{dr:.4},{olm:.4},{olr:.4},{odm:.4},{odr:.4},{:.3},{:.3},{:.6e}",
         schedule.amplitude(t_start + 0.5 / schedule.freq),
         cycle.work,
         cycle.work_top,
         cycle.work_bottom,
         cycle.work_tip,
         uxm * 1e3,
-        uyr * 1e3
+        uyr * 1e3,
+        cycle.work_viscous
     );
     writeln!(out, "{row}")?;
     out.flush()?;

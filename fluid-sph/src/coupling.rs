@@ -35,6 +35,9 @@ pub struct BodyKinematics {
 pub struct WindowForces {
     /// Per particle, interface-point order [N/m].
     pub per_particle: Vec<[f64; 2]>,
+    /// The viscous part of `per_particle` (the pair viscous force of the fluid–wall pairs; the
+    /// rest is the pressure part) [N/m]. For diagnostics that split the fluid's work on a body.
+    pub per_particle_viscous: Vec<[f64; 2]>,
     /// Their sum [N/m].
     pub total: [f64; 2],
     /// Window-averaged force on every body, in the order of `bodies()` [N/m] (drag and lift
@@ -230,6 +233,7 @@ impl<K: Kernel> FluidSolver<K> {
         self.accumulator = Some(Accumulator {
             duration: 0.0,
             wall_impulse: vec![[0.0; 2]; nw],
+            wall_impulse_viscous: vec![[0.0; 2]; nw],
             body_impulse: vec![[0.0; 2]; self.bodies.len()],
         });
         let steps0 = self.state.step;
@@ -246,6 +250,10 @@ impl<K: Kernel> FluidSolver<K> {
             .iter()
             .map(|f| [f[0] * inv, f[1] * inv])
             .collect();
+        let per_particle_viscous: Vec<[f64; 2]> = acc.wall_impulse_viscous[range.clone()]
+            .iter()
+            .map(|f| [f[0] * inv, f[1] * inv])
+            .collect();
         let total = [
             acc.body_impulse[body][0] * inv,
             acc.body_impulse[body][1] * inv,
@@ -257,6 +265,7 @@ impl<K: Kernel> FluidSolver<K> {
             .collect();
         Ok(WindowForces {
             per_particle,
+            per_particle_viscous,
             total,
             bodies,
             steps: self.state.step - steps0,

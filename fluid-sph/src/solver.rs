@@ -272,6 +272,8 @@ pub(crate) struct Accumulator {
     pub(crate) duration: f64,
     /// ∫ F dt per boundary particle, original order.
     pub(crate) wall_impulse: Vec<[f64; 2]>,
+    /// ∫ F_viscous dt per boundary particle (the viscous part of `wall_impulse`), original order.
+    pub(crate) wall_impulse_viscous: Vec<[f64; 2]>,
     /// ∫ F dt per body.
     pub(crate) body_impulse: Vec<[f64; 2]>,
 }
@@ -1027,10 +1029,18 @@ impl<K: Kernel> FluidSolver<K> {
             self.scratch.body_force_viscous = bv;
             if let Some(accu) = self.accumulator.as_mut() {
                 accu.duration += dt;
-                for (k, f) in self.state.wall_force.iter().enumerate() {
+                for (k, (f, fv)) in self
+                    .state
+                    .wall_force
+                    .iter()
+                    .zip(&self.scratch.wall_force_viscous)
+                    .enumerate()
+                {
                     let o = self.state.wall_original[k] as usize;
                     accu.wall_impulse[o][0] += f[0] * dt;
                     accu.wall_impulse[o][1] += f[1] * dt;
+                    accu.wall_impulse_viscous[o][0] += fv[0] * dt;
+                    accu.wall_impulse_viscous[o][1] += fv[1] * dt;
                 }
                 for (b, f) in self.state.body_force.iter().enumerate() {
                     accu.body_impulse[b][0] += f[0] * dt;

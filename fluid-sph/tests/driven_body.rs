@@ -203,3 +203,67 @@ fn rescaled_checkpoint_keeps_the_pressure_field() {
     let ratio = dev(&fast.state().rho) / dev(&slow.state().rho);
     assert!((ratio - 0.25).abs() < 1e-9, "deviation ratio {ratio}");
 }
+
+/// The viscous part of the window forces: over a one-step window its sum is the step's viscous
+/// body force, and for a plate sliding along its length through still fluid it opposes the
+/// motion (no-slip drags the fluid along).
+#[test]
+fn viscous_part_of_window_forces() {
+    let (s, p) = scene(BodyMotion::Driven);
+    let mut solver = FluidSolver::new(s, p).unwrap();
+    let plate = solver.body_index("plate").unwrap();
+    let pts = solver.interface_points(plate).unwrap();
+    let sliding = |d: f64, v: f64| BodyKinematics {
+        pos: pts.iter().map(|q| [q.x[0] + d, q.x[1]]).collect(),
+        vel: vec![[v, 0.0]; pts.len()],
+        acc: vec![[0.0; 2]; pts.len()],
+    };
+    let v = 0.2;
+    let (mut t, mut d) = (0.0, 0.0);
+    let dt_w = 0.005;
+    for _ in 0..4 {
+        solver
+            .set_body_kinematics(plate, t, sliding(d, v), t + dt_w, sliding(d + v * dt_w, v))
+            .unwrap();
+        let w = solver.advance_window(plate, dt_w).unwrap();
+        assert_eq!(w.per_particle_viscous.len(), w.per_particle.len());
+        let fv = w
+            .per_particle_viscous
+            .iter()
+            .fold([0.0; 2], |a, f| [a[0] + f[0], a[1] + f[1]]);
+        assert!(
+            fv[0] < 0.0,
+            "viscous force on a plate sliding in +x: {fv:?}"
+        );
+        t += dt_w;
+        d += v * dt_w;
+    }
+    // one fluid step: the window average is that step's force
+    let dt_one = 1e-6;
+    solver
+        .set_body_kinematics(
+            plate,
+            t,
+            sliding(d, v),
+            t + dt_one,
+            sliding(d + v * dt_one, v),
+        )
+        .unwrap();
+    let w = solver.advance_window(plate, dt_one).unwrap();
+    assert_eq!(w.steps, 1);
+    let fv = w
+        .per_particle_viscous
+        .iter()
+        .fold([0.0; 2], |a, f| [a[0] + f[0], a[1] + f[1]]);
+    let step = solver.body_forces_viscous()[plate];
+    let scale = step[0].hypot(step[1]);
+    assert!(scale > 0.0);
+    for k in 0..2 {
+        assert!(
+            (fv[k] - step[k]).abs() <= 1e-10 * scale,
+            "component {k}: window {} against step {}",
+            fv[k],
+            step[k]
+        );
+    }
+}
