@@ -366,7 +366,18 @@ fn mean_half_range(v: &[f64]) -> (f64, f64) {
     (v.iter().sum::<f64>() / v.len() as f64, 0.5 * (max - min))
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Prints the error with its message (`Display`), not its `Debug` form, and exits with 1.
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("forced_plate: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 6 {
         return Err(

@@ -16,7 +16,18 @@ use fluid_sph::params::FluidParams;
 use fluid_sph::{FluidSolver, Scene, from_case};
 use std::io::Write;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Prints the error with its message (`Display`), not its `Debug` form, and exits with 1.
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("param_study: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
     if a.len() < 3 {
         return Err("usage: CASE END_TIME OUT.csv [KEY=VALUE]... [FIELD:=JSON]...".into());
