@@ -124,8 +124,10 @@ pub enum WallExtrapolation {
     /// average over the fluid particles f in its support,
     /// p_k = Σ_f [p_f + ρ_f (g − a_k)·(r_k − r_f)] W_kf / Σ_f W_kf and
     /// ṽ_k = 2 v_k − Σ_f v_f W_kf / Σ_f W_kf. A dummy particle of a thin plate sees the fluid on
-    /// both sides when t + 2δ < 4h (δ: the fluid's distance from the faces), so the plate must
-    /// be at least 4h − Δx thick (refused otherwise).
+    /// both sides when its distance from the farther face is under 2h, so `Scene::channel`
+    /// refuses a plate whose innermost dummy row is closer than 2h − Δx/4 to the farther face:
+    /// for rows symmetric about the mid-line, a plate thinner than 4h − 1.5 Δx (at h = 1.3 Δx,
+    /// 3.7 Δx: FSI's 0.02-m plate passes from Δx = 0.005 on, not at 0.01).
     Shepard,
 }
 
