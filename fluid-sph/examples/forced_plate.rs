@@ -386,9 +386,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 .into(),
         );
     }
-    let (field_sets, case_sets): (Vec<&String>, Vec<&String>) =
-        a[6..].iter().partition(|s| s.contains(":="));
-    let case_sets: Vec<String> = case_sets.into_iter().cloned().collect();
+    let (case_sets, field_sets) = FluidParams::split_overrides(&a[6..]);
     let case = fsi_cases::Case::load(std::path::Path::new(&a[0]), &case_sets)?;
     let settle: f64 = a[2].parse()?;
     let hold: usize = a[4].parse()?;

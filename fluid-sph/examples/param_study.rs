@@ -32,9 +32,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if a.len() < 3 {
         return Err("usage: CASE END_TIME OUT.csv [KEY=VALUE]... [FIELD:=JSON]...".into());
     }
-    let (field_sets, case_sets): (Vec<&String>, Vec<&String>) =
-        a[3..].iter().partition(|s| s.contains(":="));
-    let case_sets: Vec<String> = case_sets.into_iter().cloned().collect();
+    let (case_sets, field_sets) = FluidParams::split_overrides(&a[3..]);
     let case = fsi_cases::Case::load(std::path::Path::new(&a[0]), &case_sets)?;
     let end: f64 = a[1].parse()?;
     let geom = from_case::geometry_from_case(&case)?;

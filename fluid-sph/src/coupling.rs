@@ -246,14 +246,15 @@ impl<K: Kernel> FluidSolver<K> {
         } else {
             0.0
         };
-        let per_particle: Vec<[f64; 2]> = acc.wall_impulse[range.clone()]
-            .iter()
-            .map(|f| [f[0] * inv, f[1] * inv])
-            .collect();
-        let per_particle_viscous: Vec<[f64; 2]> = acc.wall_impulse_viscous[range.clone()]
-            .iter()
-            .map(|f| [f[0] * inv, f[1] * inv])
-            .collect();
+        // the body's slice of a per-boundary-particle impulse, divided by the window's duration
+        let window_average = |impulse: &[[f64; 2]]| -> Vec<[f64; 2]> {
+            impulse[range.clone()]
+                .iter()
+                .map(|f| [f[0] * inv, f[1] * inv])
+                .collect()
+        };
+        let per_particle = window_average(&acc.wall_impulse);
+        let per_particle_viscous = window_average(&acc.wall_impulse_viscous);
         let total = [
             acc.body_impulse[body][0] * inv,
             acc.body_impulse[body][1] * inv,

@@ -240,6 +240,15 @@ impl Default for FluidParams {
 }
 
 impl FluidParams {
+    /// Splits command-line assignments into case overrides `KEY=VALUE` (for
+    /// `fsi_cases::Case::load`) and fluid-knob overrides `FIELD:=JSON` (for
+    /// [`FluidParams::with_overrides`]), each in its given order: `(case_sets, field_sets)`.
+    pub fn split_overrides(args: &[String]) -> (Vec<String>, Vec<String>) {
+        let (field_sets, case_sets): (Vec<String>, Vec<String>) =
+            args.iter().cloned().partition(|s| s.contains(":="));
+        (case_sets, field_sets)
+    }
+
     /// These parameters with `FIELD:=JSON` overrides applied in order, each setting one field
     /// by its serde name, with a dotted path into nested structs (`laplacian_normalisation:=false`,
     /// `shifting.coefficient:=0.25`, `wall_viscosity:="free_slip"`), then validated. For the
@@ -362,5 +371,20 @@ mod override_tests {
             "{e}"
         );
         assert!(FluidParams::default().with_overrides(&["dx=0.01"]).is_err());
+    }
+
+    #[test]
+    fn split_overrides_keeps_each_kind_in_order() {
+        let args: Vec<String> = [
+            "fluid.dx=0.005",
+            "shifting:=null",
+            "run.end_time=2",
+            "nu:=2e-3",
+        ]
+        .map(String::from)
+        .into();
+        let (case_sets, field_sets) = FluidParams::split_overrides(&args);
+        assert_eq!(case_sets, ["fluid.dx=0.005", "run.end_time=2"]);
+        assert_eq!(field_sets, ["shifting:=null", "nu:=2e-3"]);
     }
 }
