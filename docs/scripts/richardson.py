@@ -27,8 +27,8 @@ levels = levels[-3:]
 
 def extrapolate(q):
     d1, d2 = q[1] - q[0], q[2] - q[1]
-    if d1 == 0 or d2 == 0:
-        return float('nan'), float('nan'), q[2]
+    if d1 == 0:
+        return float('nan'), float('nan'), float('nan')
     r = d2 / d1
     if not 0 < r < 0.9:  # not converging monotonically, or too slowly to extrapolate
         return r, float('nan'), float('nan')
