@@ -39,6 +39,8 @@ pub struct Coefficients {
     pub gravity: [f64; 2],
     /// TIC on.
     pub tic: bool,
+    /// TIC on the fluid side of the fluid–wall pairs too (`FluidParams::tic_at_walls`).
+    pub tic_at_walls: bool,
     /// δ h c0 [m²/s] (0 without diffusion).
     pub delta_h_c0: f64,
     /// Antuono correction on.
@@ -221,7 +223,7 @@ impl<K: Kernel> View<'_, K> {
                     xi,
                     support2,
                     |k, dx, dy, r2| {
-                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, c.tic);
+                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, c.tic && c.tic_at_walls);
                         a_i[0] += f[0] * inv_m;
                         a_i[1] += f[1] * inv_m;
                     },

@@ -8,7 +8,9 @@
 //! * [`solver::FluidSolver`]: kick–drift–kick integration, open-boundary buffers, body forces,
 //!   blow-up checks; [`coupling`]: driven bodies, window forces, checkpoint/restore;
 //! * [`scene`]: initial particles for channels, cylinder and plate; [`geometry`]: shapes and
-//!   the parabolic inflow.
+//!   the parabolic inflow;
+//! * [`oscillating_cylinder`]: a driven cylinder in an annulus, the fluid's added mass and
+//!   damping against the exact linear solution (a validation harness).
 //!
 //! Every numerical knob is in [`params::FluidParams`].
 
@@ -26,6 +28,7 @@ pub mod geometry;
 pub mod kernel;
 pub mod monaghan_viscosity;
 pub mod morris_viscosity;
+pub mod oscillating_cylinder;
 pub mod params;
 pub mod particle_shifting;
 pub mod scene;

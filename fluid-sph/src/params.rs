@@ -161,6 +161,12 @@ pub struct FluidParams {
     /// Tensile-instability control (Sun et al., CPC 224 (2018) 63) for fluid particles with p < 0;
     /// default true.
     pub tensile_instability_control: bool,
+    /// Apply the TIC difference form to the fluid–wall pairs too (as to the fluid–fluid
+    /// pairs). With `false` a fluid–wall pair always uses the symmetric form p_i + p_k on the
+    /// fluid side, the exact reciprocal of the force the wall receives, so that the momentum
+    /// exchanged with a body is the same on both sides. Default true.
+    #[serde(default = "default_true")]
+    pub tic_at_walls: bool,
     /// Particle shifting; `None` switches it off. Default `Some(ShiftingParams::default())`.
     pub shifting: Option<ShiftingParams>,
     /// Wall no-slip treatment in the viscous term, default `Mirror`.
@@ -205,6 +211,10 @@ pub struct FluidParams {
     pub threads: usize,
 }
 
+fn default_true() -> bool {
+    true
+}
+
 impl Default for FluidParams {
     fn default() -> Self {
         Self {
@@ -220,6 +230,7 @@ impl Default for FluidParams {
             cfl_force: 0.25,
             density_diffusion: DensityDiffusion::MolteniColagrossi { delta: 0.1 },
             tensile_instability_control: true,
+            tic_at_walls: true,
             shifting: Some(ShiftingParams::default()),
             wall_viscosity: WallViscosity::Mirror,
             wall_extrapolation: WallExtrapolation::Pairwise,

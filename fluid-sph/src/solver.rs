@@ -345,6 +345,7 @@ impl<K: Kernel> FluidSolver<K> {
             eta_h2: params.viscosity_eta * h * h,
             gravity: params.gravity,
             tic: params.tensile_instability_control,
+            tic_at_walls: params.tic_at_walls,
             delta_h_c0: delta * h * params.sound_speed,
             antuono: antuono && delta > 0.0,
             shifting: params
