@@ -105,6 +105,12 @@ impl Case {
                         .into(),
                 ),
             }
+            if f.background_pressure != 0.0 {
+                line(format!(
+                    "  background pressure p_b = {} Pa in the equation of state",
+                    fmt_num(f.background_pressure)
+                ));
+            }
         }
 
         if let Some(sol) = &self.solid {

@@ -49,6 +49,7 @@
 //! shifting = true                    # particle shifting (default true)
 //! shifting_at_walls = "full"         # "full" (default) | "tangential": normal shift removed beside walls
 //! viscous_form = "morris"            # "morris" (default) | "monaghan" | "monaghan_wall_pairs"
+//! background_pressure = 0.0          # Pa, added to the equation of state (default 0)
 //! inflow = "parabolic"               # the only profile (default)
 //!
 //! [solid]                            # material of an elastic plate

@@ -152,9 +152,22 @@ pub struct Fluid {
     /// stays.
     #[serde(default, skip_serializing_if = "ViscousForm::is_morris")]
     pub viscous_form: ViscousForm,
+    /// `background_pressure` p_b, Pa, default 0, in [0, ρ_f c0²]: added to the equation of
+    /// state, p = c0² (ρ − ρ_f) + p_b (fluid-sph `FluidParams::background_pressure`). A
+    /// p_b above the flow's pressure drops keeps every particle's pressure positive, so the
+    /// tensile-instability control's switch for p < 0 never acts; it also shifts the gauge
+    /// that the discrete wall force carries (measured in fluid-sph/docs/validation.md,
+    /// sessions 15 and 23). Left out of the written case when 0, so the case hash of earlier
+    /// runs stays.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub background_pressure: f64,
     /// `inflow`, default `"parabolic"`: inflow profile (the only one for now).
     #[serde(default)]
     pub inflow: Inflow,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// `fluid.viscous_form`.

@@ -291,7 +291,15 @@ fn check_fluid(c: &Check, f: &Fluid, ch: &Channel) -> Result<(), CaseError> {
         1.0,
         "delta-SPH density diffusion coefficient",
     )?;
-    c.left_open("fluid.cfl", f.cfl, 0.0, 1.0, "acoustic Courant number")
+    c.left_open("fluid.cfl", f.cfl, 0.0, 1.0, "acoustic Courant number")?;
+    let c0 = f.resolved_sound_speed();
+    c.closed(
+        "fluid.background_pressure",
+        f.background_pressure,
+        0.0,
+        f.density * c0 * c0,
+        "background pressure, Pa (at most density x sound_speed^2)",
+    )
 }
 
 fn check_cylinder(

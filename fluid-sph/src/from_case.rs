@@ -64,6 +64,7 @@ pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
         sound_speed: c0,
         u_ref: if peak > 0.0 { peak } else { 0.1 * c0 },
         cfl_acoustic: f.cfl,
+        background_pressure: f.background_pressure,
         density_diffusion: if f.density_diffusion > 0.0 {
             DensityDiffusion::MolteniColagrossi {
                 delta: f.density_diffusion,
@@ -113,6 +114,33 @@ mod tests {
             tangential(&["fluid.shifting_at_walls=tangential", "fluid.shifting=false"]),
             None
         );
+    }
+
+    /// `fluid.background_pressure` reaches the fluid parameters; 0 by default; a value beyond
+    /// ρ c0² is refused naming the key.
+    #[test]
+    fn background_pressure_reaches_the_fluid_parameters() {
+        let path = fsi_cases::bundled_case_path("fsi2");
+        let load = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            fsi_cases::Case::load(&path, &sets)
+        };
+        let p_b = |sets: &[&str]| {
+            params_from_case(&load(sets).unwrap())
+                .unwrap()
+                .background_pressure
+        };
+        assert_eq!(p_b(&[]), 0.0);
+        assert_eq!(p_b(&["fluid.background_pressure=5000"]), 5000.0);
+        // c0 = 15 m/s in FSI2: ρ c0² = 225 000 Pa
+        let err = load(&["fluid.background_pressure=300000"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("fluid.background_pressure"), "{err}");
+        let err = load(&["fluid.background_pressure=-1"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("fluid.background_pressure"), "{err}");
     }
 
     /// `fluid.viscous_form` reaches the fluid parameters; Morris' form is the default.
