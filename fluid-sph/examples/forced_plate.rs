@@ -39,8 +39,10 @@
 //! on the plate W = Σ_windows Σ_p F̄_p·Δx_p [J/m], split into the particles above and below the
 //! mid-line and the last tenth of the length, mean and half-range of the plate's lift and drag
 //! and of the whole obstacle's, the tip's mean u_x and half-range of u_y [mm], and last the
-//! viscous part of W, from the viscous pair forces of the fluid–wall pairs), and prints the
-//! cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`),
+//! viscous part of W, from the viscous pair forces of the fluid–wall pairs, and the work per
+//! pascal of gauge, Σ Σ_p q̄_p·Δx_p with q_p the force a uniform unit pressure would add to
+//! particle p (`FluidSolver::gauge_weights`; zero in the continuum), so that a background
+//! pressure's share of W is p_b times it), and prints the cycle rows. `KEY=VALUE` overrides a case key as `--set` does (`fluid.dx=0.005`),
 //! `FIELD:=JSON` a fluid knob that the case schema does not expose, by its serde name in
 //! [`FluidParams`] (`shifting:=null`, `shifting.r:=0`; `FluidParams::with_overrides`); the
 //! fluid's thread count is the environment variable `FORCED_PLATE_THREADS` (default 1).
@@ -354,6 +356,9 @@ struct Cycle {
     work_tip: f64,
     /// The viscous part of `work` (the pressure part is the rest).
     work_viscous: f64,
+    /// Σ_windows Σ_p q̄_p · Δx_p: the work that a uniform unit pressure would do through the
+    /// discrete wall force (gauge weights q_p, trapezoidal over the window) [J/m per Pa].
+    work_per_pascal: f64,
     time: f64,
     plate: Vec<[f64; 2]>,
     obstacle: Vec<[f64; 2]>,
@@ -482,7 +487,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let mut cycles_csv =
         std::io::BufWriter::new(std::fs::File::create(format!("{}.cycles.csv", a[1]))?);
-    let header = "cycle,t_start,amplitude,work,work_top,work_bottom,work_tip_tenth,plate_lift_mean,plate_lift_half_range,plate_drag_mean,plate_drag_half_range,lift_mean,lift_half_range,drag_mean,drag_half_range,tip_ux_mean_mm,tip_uy_half_range_mm,work_viscous";
+    let header = "cycle,t_start,amplitude,work,work_top,work_bottom,work_tip_tenth,plate_lift_mean,plate_lift_half_range,plate_drag_mean,plate_drag_half_range,lift_mean,lift_half_range,drag_mean,drag_half_range,tip_ux_mean_mm,tip_uy_half_range_mm,work_viscous,work_per_pascal";
     writeln!(cycles_csv, "{header}")?;
     println!("{header}");
 
@@ -499,6 +504,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         (k, tip_u)
     };
     let (mut start, _) = at(fluid.time());
+    fluid.set_body_kinematics(
+        body,
+        fluid.time(),
+        start.clone(),
+        fluid.time(),
+        start.clone(),
+    )?;
+    let mut q_start = fluid.gauge_weights(body)?;
     let mut cycle = Cycle::default();
     let mut cycle_index: Option<usize> = None;
     let wall = std::time::Instant::now();
@@ -509,8 +522,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let (end, tip_u) = at(t1);
         fluid.set_body_kinematics(body, t0, start.clone(), t1, end.clone())?;
         let f = fluid.advance_window(body, t1 - t0)?;
+        let q_end = fluid.gauge_weights(body)?;
         // work of the window-averaged forces along the window's displacement
         let (mut work, mut top, mut bottom, mut tipw, mut visc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut per_pascal = 0.0;
         for (p, (fp, fv)) in f
             .per_particle
             .iter()
@@ -524,6 +539,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             let dw = fp[0] * dx[0] + fp[1] * dx[1];
             work += dw;
             visc += fv[0] * dx[0] + fv[1] * dx[1];
+            per_pascal += 0.5
+                * ((q_start[p][0] + q_end[p][0]) * dx[0] + (q_start[p][1] + q_end[p][1]) * dx[1]);
             if reference[p][1] > yc {
                 top += dw;
             } else {
@@ -563,11 +580,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         cycle.work_bottom += bottom;
         cycle.work_tip += tipw;
         cycle.work_viscous += visc;
+        cycle.work_per_pascal += per_pascal;
         cycle.time += t1 - t0;
         cycle.plate.push(f.total);
         cycle.obstacle.push(obstacle);
         cycle.tip.push(tip_u);
         start = end;
+        q_start = q_end;
         if w % 500 == 0 {
             windows_csv.flush()?;
             eprintln!(
@@ -602,7 +621,7 @@ fn emit(
     let (uxm, _) = mean_half_range(&column(&cycle.tip, 0));
     let (_, uyr) = mean_half_range(&column(&cycle.tip, 1));
     let row = format!(
-        "{c},{t_start:.4},{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{lm:.4},{lr:.4},{dm:.4},{dr:.4},{olm:.4},{olr:.4},{odm:.4},{odr:.4},{:.3},{:.3},{:.6e}",
+        "{c},{t_start:.4},{:.5},{:.6e},{:.6e},{:.6e},{:.6e},{lm:.4},{lr:.4},{dm:.4},{dr:.4},{olm:.4},{olr:.4},{odm:.4},{odr:.4},{:.3},{:.3},{:.6e},{:.6e}",
         schedule.amplitude(t_start + 0.5 / schedule.freq),
         cycle.work,
         cycle.work_top,
@@ -610,7 +629,8 @@ fn emit(
         cycle.work_tip,
         uxm * 1e3,
         uyr * 1e3,
-        cycle.work_viscous
+        cycle.work_viscous,
+        cycle.work_per_pascal
     );
     writeln!(out, "{row}")?;
     out.flush()?;

@@ -273,6 +273,29 @@ impl<K: Kernel> FluidSolver<K> {
         })
     }
 
+    /// Gauge weights q_p of a driven body's particles on the current state, in interface-point
+    /// order: the force that a uniform unit pressure added to the whole fluid would add to each
+    /// (`View::wall_gauge_weights` in `delta_plus_sph`) [N/m per Pa]. Σ_p q_p · Δx_p over a
+    /// cycle is the work per pascal of gauge that the discrete wall force does on a moving
+    /// body, which the continuum does not (∮ n dS = 0 and the plate keeps its area).
+    pub fn gauge_weights(&self, body: usize) -> Result<Vec<[f64; 2]>, SphError> {
+        let range = self.driven_body(body)?;
+        let nw = self.state.wall_pos.len();
+        let tracked: Vec<bool> = (0..nw)
+            .map(|k| range.contains(&(self.state.wall_original[k] as usize)))
+            .collect();
+        let mut q = vec![[0.0; 2]; nw];
+        self.install(|| self.view().wall_gauge_weights(&tracked, &mut q));
+        let mut out = vec![[0.0; 2]; range.len()];
+        for (k, qk) in q.iter().enumerate() {
+            let o = self.state.wall_original[k] as usize;
+            if range.contains(&o) {
+                out[o - range.start] = *qk;
+            }
+        }
+        Ok(out)
+    }
+
     /// Copy the whole fluid state (particles, buffers, boundary kinematics, counters).
     pub fn checkpoint(&self) -> FluidCheckpoint {
         FluidCheckpoint {

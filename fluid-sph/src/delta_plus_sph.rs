@@ -389,6 +389,49 @@ impl<K: Kernel> View<'_, K> {
             });
     }
 
+    /// Gauge weight of each boundary particle k with `tracked[k]`: the force a uniform unit
+    /// pressure added to every fluid particle (and so to every dummy pressure) would add to
+    /// [`Self::wall_forces`], q_k = −Σ_i V_i V_k g_ik 2 b_i (−r_ik) [m per unit depth]; the
+    /// discrete counterpart of ∮ n dS, which vanishes for a closed body in the continuum.
+    /// Untracked: zero. A diagnostic, not evaluated in the step.
+    pub fn wall_gauge_weights(&self, tracked: &[bool], out: &mut [[f64; 2]]) {
+        let support2 = self.kernel.support_radius().powi(2);
+        out.par_iter_mut()
+            .with_min_len(16)
+            .with_max_len(64)
+            .enumerate()
+            .for_each(|(k, o)| {
+                *o = [0.0; 2];
+                if !tracked[k] {
+                    return;
+                }
+                let xk = self.wall_pos[k];
+                for r in self.cells.ranges_at(xk).as_slice() {
+                    for i in r.start as usize..r.end as usize {
+                        if self.kind[i] != ParticleKind::Fluid {
+                            continue;
+                        }
+                        let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
+                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
+                        if r2 < support2 && r2 > 0.0 {
+                            let v_i = self.c.mass / self.rho[i];
+                            let g = self.kernel.grad_factor(r2.sqrt());
+                            let f = dummy_walls::pair_force(
+                                v_i * self.wall_vol[k],
+                                g,
+                                2.0 * self.grad_norm[i],
+                                rik,
+                                0.0,
+                                [0.0; 2],
+                            );
+                            o[0] -= f[0];
+                            o[1] -= f[1];
+                        }
+                    }
+                }
+            });
+    }
+
     /// Renormalised density gradients ⟨∇ρ⟩^L (Antuono correction), for all moving particles.
     pub fn density_gradient(&self, out: &mut [[f64; 2]]) {
         let support2 = self.kernel.support_radius().powi(2);

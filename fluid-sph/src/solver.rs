@@ -883,7 +883,7 @@ impl<K: Kernel> FluidSolver<K> {
         self.scratch.buffer_candidates = candidates;
     }
 
-    fn view(&self) -> View<'_, K> {
+    pub(crate) fn view(&self) -> View<'_, K> {
         let st = &self.state;
         View {
             kernel: self.kernel,
