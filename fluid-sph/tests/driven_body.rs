@@ -267,3 +267,63 @@ fn viscous_part_of_window_forces() {
         );
     }
 }
+
+/// The gauge weights are the wall force's response to a uniform pressure: a solver whose
+/// equation of state carries a background pressure p_b gives each plate particle the force of
+/// the solver without it plus p_b q_p, on the same state. On the initial lattice the plate's
+/// weights add up to the open root face (the plate alone is not a closed body; its 0.02 m root
+/// face lies inside the cylinder, so a uniform pressure p pushes it by −0.02 p in x): Σ q ≈
+/// (−0.02, 0) m.
+#[test]
+fn gauge_weights_are_the_force_of_a_uniform_pressure() {
+    let p_b = 1000.0;
+    let forces = |background_pressure: f64| {
+        let (s, p) = scene(BodyMotion::Driven);
+        let p = FluidParams {
+            background_pressure,
+            ..p
+        };
+        let mut solver = FluidSolver::new(s, p).unwrap();
+        let plate = solver.body_index("plate").unwrap();
+        let n = solver.interface_points(plate).unwrap().len();
+        let q = solver.gauge_weights(plate).unwrap();
+        let ev = solver.evaluate_forces();
+        // sorted boundary order → interface-point order of the plate
+        let st = solver.state();
+        let first = (0..st.wall_pos.len())
+            .filter(|&k| st.wall_body[k] as usize == plate)
+            .map(|k| st.wall_original[k] as usize)
+            .min()
+            .unwrap();
+        let mut f = vec![[0.0; 2]; n];
+        for k in 0..st.wall_pos.len() {
+            if st.wall_body[k] as usize == plate {
+                f[st.wall_original[k] as usize - first] = ev.wall[k];
+            }
+        }
+        (f, q)
+    };
+    let (f0, q0) = forces(0.0);
+    let (f1, q1) = forces(p_b);
+    assert_eq!(q0, q1, "the weights do not depend on the pressure");
+    let scale = q0
+        .iter()
+        .map(|q| q[0].abs().max(q[1].abs()))
+        .fold(0.0, f64::max)
+        * p_b;
+    for ((a, b), q) in f0.iter().zip(&f1).zip(&q0) {
+        for c in 0..2 {
+            let expected = a[c] + p_b * q[c];
+            assert!(
+                (b[c] - expected).abs() <= 1e-9 * scale,
+                "force {} against {expected} (p_b q = {})",
+                b[c],
+                p_b * q[c]
+            );
+        }
+    }
+    let s = q0.iter().fold([0.0; 2], |s, q| [s[0] + q[0], s[1] + q[1]]);
+    // measured: (−0.01954, 0): the lattice is symmetric about the plate's mid-line
+    assert!((s[0] + 0.02).abs() < 0.001, "closure of the plate {s:?}");
+    assert!(s[1].abs() < 1e-6, "closure of the plate {s:?}");
+}
