@@ -366,27 +366,41 @@ impl<K: Kernel> View<'_, K> {
                 if !tracked[k] {
                     return;
                 }
-                let xk = self.wall_pos[k];
-                for r in self.cells.ranges_at(xk).as_slice() {
-                    for i in r.start as usize..r.end as usize {
-                        if self.kind[i] != ParticleKind::Fluid {
-                            continue;
-                        }
-                        // r_ik = x_i − x_k exactly as the fluid side forms it
-                        let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
-                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
-                        if r2 < support2 && r2 > 0.0 {
-                            let v_i = self.c.mass / self.rho[i];
-                            let f = self.wall_pair(i, k, rik, r2, v_i, false);
-                            o[0] -= f[0];
-                            o[1] -= f[1];
-                            let fv = self.wall_pair_viscous(i, k, rik, r2, v_i);
-                            ov[0] -= fv[0];
-                            ov[1] -= fv[1];
-                        }
-                    }
-                }
+                self.for_each_fluid_neighbour_of_wall(k, support2, |i, rik, r2| {
+                    let v_i = self.c.mass / self.rho[i];
+                    let f = self.wall_pair(i, k, rik, r2, v_i, false);
+                    o[0] -= f[0];
+                    o[1] -= f[1];
+                    let fv = self.wall_pair_viscous(i, k, rik, r2, v_i);
+                    ov[0] -= fv[0];
+                    ov[1] -= fv[1];
+                });
             });
+    }
+
+    /// Calls `f(i, r_ik, r²)` for every fluid particle i within the support of boundary
+    /// particle k, with r_ik = x_i − x_k formed exactly as the fluid side forms it (periodic
+    /// shift included), so that a body pass is the reciprocal of the fluid's pair sums.
+    #[inline(always)]
+    fn for_each_fluid_neighbour_of_wall(
+        &self,
+        k: usize,
+        support2: f64,
+        mut f: impl FnMut(usize, [f64; 2], f64),
+    ) {
+        let xk = self.wall_pos[k];
+        for r in self.cells.ranges_at(xk).as_slice() {
+            for i in r.start as usize..r.end as usize {
+                if self.kind[i] != ParticleKind::Fluid {
+                    continue;
+                }
+                let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
+                let r2 = rik[0] * rik[0] + rik[1] * rik[1];
+                if r2 < support2 && r2 > 0.0 {
+                    f(i, rik, r2);
+                }
+            }
+        }
     }
 
     /// Gauge weight of each boundary particle k with `tracked[k]`: the force a uniform unit
@@ -405,30 +419,20 @@ impl<K: Kernel> View<'_, K> {
                 if !tracked[k] {
                     return;
                 }
-                let xk = self.wall_pos[k];
-                for r in self.cells.ranges_at(xk).as_slice() {
-                    for i in r.start as usize..r.end as usize {
-                        if self.kind[i] != ParticleKind::Fluid {
-                            continue;
-                        }
-                        let rik = [self.pos[i][0] - (xk[0] - r.shift_x), self.pos[i][1] - xk[1]];
-                        let r2 = rik[0] * rik[0] + rik[1] * rik[1];
-                        if r2 < support2 && r2 > 0.0 {
-                            let v_i = self.c.mass / self.rho[i];
-                            let g = self.kernel.grad_factor(r2.sqrt());
-                            let f = dummy_walls::pair_force(
-                                v_i * self.wall_vol[k],
-                                g,
-                                2.0 * self.grad_norm[i],
-                                rik,
-                                0.0,
-                                [0.0; 2],
-                            );
-                            o[0] -= f[0];
-                            o[1] -= f[1];
-                        }
-                    }
-                }
+                self.for_each_fluid_neighbour_of_wall(k, support2, |i, rik, r2| {
+                    let v_i = self.c.mass / self.rho[i];
+                    let g = self.kernel.grad_factor(r2.sqrt());
+                    let f = dummy_walls::pair_force(
+                        v_i * self.wall_vol[k],
+                        g,
+                        2.0 * self.grad_norm[i],
+                        rik,
+                        0.0,
+                        [0.0; 2],
+                    );
+                    o[0] -= f[0];
+                    o[1] -= f[1];
+                });
             });
     }
 

@@ -60,7 +60,7 @@ impl Default for OscillatingCylinder {
 pub struct WindowRecord {
     /// Middle of the window [s].
     pub t: f64,
-    /// Displacement X and velocity U there [m, m/s].
+    /// Displacement X there [m].
     pub x: f64,
     /// Velocity U [m/s].
     pub u: f64,
