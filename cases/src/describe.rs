@@ -105,6 +105,16 @@ impl Case {
                         .into(),
                 ),
             }
+            match f.tensile_instability_control {
+                crate::TensileInstabilityControl::Everywhere => {}
+                crate::TensileInstabilityControl::AwayFromWalls => line(
+                    "  tensile-instability control: away from walls only (symmetric beside walls)"
+                        .into(),
+                ),
+                crate::TensileInstabilityControl::Off => {
+                    line("  tensile-instability control: off".into())
+                }
+            }
             if f.background_pressure != 0.0 {
                 line(format!(
                     "  background pressure p_b = {} Pa in the equation of state",

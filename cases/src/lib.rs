@@ -50,6 +50,7 @@
 //! shifting_at_walls = "full"         # "full" (default) | "tangential": normal shift removed beside walls
 //! viscous_form = "morris"            # "morris" (default) | "monaghan" | "monaghan_wall_pairs"
 //! background_pressure = 0.0          # Pa, added to the equation of state (default 0)
+//! tensile_instability_control = "everywhere"  # "everywhere" (default) | "away_from_walls" | "off"
 //! inflow = "parabolic"               # the only profile (default)
 //!
 //! [solid]                            # material of an elastic plate
@@ -147,7 +148,7 @@ pub use error::CaseError;
 pub use format::{fmt_num, fmt_si};
 pub use schema::{
     Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, InterfaceVelocity, Plate,
-    PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, SolidModel, SolidSph,
+    PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, TensileInstabilityControl, SolidModel, SolidSph,
     SteadyQuantity, SteadyStop, ViscousForm,
 };
 pub use validate::{

@@ -161,6 +161,16 @@ pub struct Fluid {
     /// runs stays.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub background_pressure: f64,
+    /// `tensile_instability_control`, default `"everywhere"`: where the tensile-instability
+    /// control of Sun et al. (2018) acts (fluid-sph `FluidParams::tensile_instability_control`
+    /// and `tic_beside_walls`; measured in fluid-sph/docs/validation.md, sessions 23–24).
+    /// `"everywhere"`: every fluid particle with p < 0; `"away_from_walls"`: only particles
+    /// with no boundary particle within their support (those beside a wall keep the
+    /// symmetric pressure form, so the momentum they exchange with a body is the reciprocal of
+    /// its force); `"off"`: nowhere. Left out of the written case when `"everywhere"`, so the
+    /// case hash of earlier runs stays.
+    #[serde(default, skip_serializing_if = "TensileInstabilityControl::is_everywhere")]
+    pub tensile_instability_control: TensileInstabilityControl,
     /// `inflow`, default `"parabolic"`: inflow profile (the only one for now).
     #[serde(default)]
     pub inflow: Inflow,
@@ -187,6 +197,26 @@ impl ViscousForm {
     /// The default (`"morris"`), which the written case leaves out.
     pub fn is_morris(&self) -> bool {
         *self == ViscousForm::Morris
+    }
+}
+
+/// `fluid.tensile_instability_control`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TensileInstabilityControl {
+    /// Every fluid particle with p < 0.
+    #[default]
+    Everywhere,
+    /// Only fluid particles with no boundary particle within their support.
+    AwayFromWalls,
+    /// Nowhere.
+    Off,
+}
+
+impl TensileInstabilityControl {
+    /// The default (`"everywhere"`), which the written case leaves out.
+    pub fn is_everywhere(&self) -> bool {
+        *self == TensileInstabilityControl::Everywhere
     }
 }
 

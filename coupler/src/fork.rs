@@ -12,7 +12,7 @@
 //! generalized-α spectral radius `solid.rho_inf` (the saved state u, v, a is the same for any
 //! ρ∞; only how the next steps damp high frequencies changes), the fluid's method knobs
 //! (`fluid.sound_speed`, `fluid.viscous_form`, `fluid.density_diffusion`, `fluid.shifting`,
-//! `fluid.shifting_at_walls`, `fluid.cfl`: the saved particles mean the same flow under each;
+//! `fluid.shifting_at_walls`, `fluid.tensile_instability_control`, `fluid.cfl`: the saved particles mean the same flow under each;
 //! for another sound speed the density field is
 //! rescaled so that the pressure field is kept, see
 //! [`fluid_sph::coupling::FluidCheckpoint::rescale_sound_speed`]) and the run's end time and
@@ -36,6 +36,7 @@ pub const FORKABLE: &[&str] = &[
     "fluid.density_diffusion",
     "fluid.shifting",
     "fluid.shifting_at_walls",
+    "fluid.tensile_instability_control",
     "fluid.cfl",
     "run.end_time",
     "run.output_interval",
@@ -62,7 +63,7 @@ pub enum ForkError {
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
          may only change coupling.*, solid.rho_inf, fluid.sound_speed/viscous_form/\
-         density_diffusion/shifting/shifting_at_walls/cfl and \
+         density_diffusion/shifting/shifting_at_walls/tensile_instability_control/cfl and \
          run.end_time/output_interval/probe_interval/checkpoint_interval \
          (the saved state depends on everything else); start a new run for another {key}"
     )]
@@ -246,6 +247,7 @@ mod tests {
             "solid.rho_inf",
             "fluid.sound_speed",
             "fluid.shifting_at_walls",
+            "fluid.tensile_instability_control",
             "run.end_time",
             "run.probe_interval",
         ] {

@@ -41,6 +41,9 @@ pub struct Coefficients {
     pub tic: bool,
     /// TIC on the fluid side of the fluid–wall pairs too (`FluidParams::tic_at_walls`).
     pub tic_at_walls: bool,
+    /// TIC for the fluid particles with a boundary particle in their support too
+    /// (`FluidParams::tic_beside_walls`).
+    pub tic_beside_walls: bool,
     /// δ h c0 [m²/s] (0 without diffusion).
     pub delta_h_c0: f64,
     /// Antuono correction on.
@@ -191,6 +194,9 @@ impl<K: Kernel> View<'_, K> {
                 let ci = self.visc_norm[i];
                 let bi = self.grad_norm[i];
                 let (ix, iy) = self.cell_xy(i);
+                // TIC for this particle: everywhere, or (`tic_beside_walls = false`) only
+                // where no boundary particle is within the support.
+                let tic_i = c.tic && (c.tic_beside_walls || !self.has_wall_neighbour(i));
                 let mut sx = 0.0;
                 let mut sy = 0.0;
                 let (pos, vel, pj, vol) = (self.pos, self.vel, self.p, self.vol);
@@ -201,7 +207,7 @@ impl<K: Kernel> View<'_, K> {
                     support2,
                     |j, dx, dy, r2| {
                         let g = self.kernel.grad_factor(r2.sqrt());
-                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], c.tic);
+                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], tic_i);
                         let kappa = 0.5
                             * (ci + cj[j])
                             * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
@@ -223,7 +229,7 @@ impl<K: Kernel> View<'_, K> {
                     xi,
                     support2,
                     |k, dx, dy, r2| {
-                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, c.tic && c.tic_at_walls);
+                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, tic_i && c.tic_at_walls);
                         a_i[0] += f[0] * inv_m;
                         a_i[1] += f[1] * inv_m;
                     },
@@ -232,6 +238,21 @@ impl<K: Kernel> View<'_, K> {
                 a_i[1] += c.gravity[1];
                 *a = a_i;
             });
+    }
+
+    /// Whether a boundary particle lies within the support of particle i.
+    #[inline(always)]
+    fn has_wall_neighbour(&self, i: usize) -> bool {
+        let support2 = self.kernel.support_radius().powi(2);
+        let mut found = false;
+        let (ix, iy) = self.cell_xy(i);
+        self.wall_cells.ranges(ix, iy).for_each_in_support(
+            self.wall_pos,
+            self.pos[i],
+            support2,
+            |_, _, _, _| found = true,
+        );
+        found
     }
 
     /// Force on fluid particle i from boundary particle k (pressure + viscous).

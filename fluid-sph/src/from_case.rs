@@ -79,6 +79,11 @@ pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
         fsi_cases::ViscousForm::Monaghan => ViscousForm::Monaghan,
         fsi_cases::ViscousForm::MonaghanWallPairs => ViscousForm::MonaghanWallPairs,
     };
+    (p.tensile_instability_control, p.tic_beside_walls) = match f.tensile_instability_control {
+        fsi_cases::TensileInstabilityControl::Everywhere => (true, true),
+        fsi_cases::TensileInstabilityControl::AwayFromWalls => (true, false),
+        fsi_cases::TensileInstabilityControl::Off => (false, true),
+    };
     if !f.shifting {
         p.shifting = None;
     } else if let Some(s) = p.shifting.as_mut() {
@@ -91,6 +96,26 @@ pub fn params_from_case(case: &Case) -> Result<FluidParams, SphError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `fluid.tensile_instability_control` reaches the fluid parameters; a value it does not
+    /// know is refused with the key named.
+    #[test]
+    fn tensile_instability_control_reaches_the_fluid_parameters() {
+        let path = fsi_cases::bundled_case_path("fsi2");
+        let load = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            fsi_cases::Case::load(&path, &sets).map(|case| {
+                let p = params_from_case(&case).unwrap();
+                (p.tensile_instability_control, p.tic_beside_walls)
+            })
+        };
+        assert_eq!(load(&[]).unwrap(), (true, true));
+        let key = "fluid.tensile_instability_control";
+        assert_eq!(load(&[&format!("{key}=away_from_walls")]).unwrap(), (true, false));
+        assert_eq!(load(&[&format!("{key}=off")]).unwrap(), (false, true));
+        let err = load(&[&format!("{key}=sometimes")]).unwrap_err().to_string();
+        assert!(err.contains("tensile_instability_control"), "{err}");
+    }
 
     /// `fluid.shifting_at_walls` reaches the shifting parameters; `shifting = false` still
     /// switches the shifting off whatever it says.

@@ -167,6 +167,15 @@ pub struct FluidParams {
     /// exchanged with a body is the same on both sides. Default true.
     #[serde(default = "default_true")]
     pub tic_at_walls: bool,
+    /// Apply TIC to the fluid particles beside a wall too. With `false`, a fluid particle
+    /// that has a boundary particle within its support uses the symmetric form p_i + p_j
+    /// for all its pairs, fluid and wall alike, whatever its pressure: TIC acts only away
+    /// from walls, as Sun et al. (2018) leave it out at the free surface. The momentum such
+    /// a particle exchanges with a body is then the exact reciprocal of the body's force,
+    /// and the particle's own pair sums stay of one form (unlike `tic_at_walls = false`,
+    /// which mixes the two). Default true (TIC everywhere).
+    #[serde(default = "default_true")]
+    pub tic_beside_walls: bool,
     /// Particle shifting; `None` switches it off. Default `Some(ShiftingParams::default())`.
     pub shifting: Option<ShiftingParams>,
     /// Wall no-slip treatment in the viscous term, default `Mirror`.
@@ -231,6 +240,7 @@ impl Default for FluidParams {
             density_diffusion: DensityDiffusion::MolteniColagrossi { delta: 0.1 },
             tensile_instability_control: true,
             tic_at_walls: true,
+            tic_beside_walls: true,
             shifting: Some(ShiftingParams::default()),
             wall_viscosity: WallViscosity::Mirror,
             wall_extrapolation: WallExtrapolation::Pairwise,

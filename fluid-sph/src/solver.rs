@@ -346,6 +346,7 @@ impl<K: Kernel> FluidSolver<K> {
             gravity: params.gravity,
             tic: params.tensile_instability_control,
             tic_at_walls: params.tic_at_walls,
+            tic_beside_walls: params.tic_beside_walls,
             delta_h_c0: delta * h * params.sound_speed,
             antuono: antuono && delta > 0.0,
             shifting: params

@@ -3,6 +3,7 @@
 use fluid_sph::FluidSolver;
 use fluid_sph::coupling::BodyKinematics;
 use fluid_sph::geometry::{ChannelEnds, ChannelGeometry};
+use fluid_sph::kernel::Kernel;
 use fluid_sph::params::{
     FluidParams, ShiftingParams, ViscousForm, WallExtrapolation, WallViscosity,
 };
@@ -76,6 +77,65 @@ fn pair_forces_sum_to_zero() {
     assert!(
         sum[0].abs() < 1e-13 * mag && sum[1].abs() < 1e-13 * mag,
         "Σ f = {sum:?}, Σ|f| = {mag}"
+    );
+}
+
+/// With `tic_beside_walls = false` TIC acts only away from walls: on a disordered box whose
+/// pressures straddle zero, each fluid particle with a boundary particle within its support
+/// gets exactly the force of the solver without TIC, every other particle exactly that of the
+/// solver with TIC, and both groups hold particles for which the two solvers differ.
+#[test]
+fn tic_left_out_beside_walls() {
+    let tic = FluidParams {
+        dx: 0.01,
+        nu: 1e-2,
+        ..FluidParams::default()
+    };
+    let off = FluidParams {
+        tensile_instability_control: false,
+        ..tic.clone()
+    };
+    let beside_off = FluidParams {
+        tic_beside_walls: false,
+        ..tic.clone()
+    };
+    let scene = disordered_box(&tic, 5);
+    let mut with_tic = FluidSolver::new(scene.clone(), tic).unwrap();
+    let mut without = FluidSolver::new(scene.clone(), off).unwrap();
+    let mut solver = FluidSolver::new(scene, beside_off).unwrap();
+    let (a, b, c) = (
+        with_tic.evaluate_forces().fluid,
+        without.evaluate_forces().fluid,
+        solver.evaluate_forces().fluid,
+    );
+    let state = solver.state();
+    let support2 = solver.kernel().support_radius().powi(2);
+    let (mut beside_differing, mut away_differing) = (0, 0);
+    for i in 0..state.pos.len() {
+        if state.kind[i] != ParticleKind::Fluid {
+            continue;
+        }
+        let x = state.pos[i];
+        let beside = state.wall_pos.iter().any(|w| {
+            let r2 = (x[0] - w[0]).powi(2) + (x[1] - w[1]).powi(2);
+            r2 < support2 && r2 > 0.0
+        });
+        let expected = if beside { b[i] } else { a[i] };
+        assert_eq!(
+            c[i], expected,
+            "particle {i} at {x:?} (beside a wall: {beside})"
+        );
+        if a[i] != b[i] {
+            if beside {
+                beside_differing += 1;
+            } else {
+                away_differing += 1;
+            }
+        }
+    }
+    assert!(
+        beside_differing > 10 && away_differing > 10,
+        "TIC must matter in both groups: {beside_differing} beside walls, {away_differing} away"
     );
 }
 
