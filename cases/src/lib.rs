@@ -148,8 +148,8 @@ pub use error::CaseError;
 pub use format::{fmt_num, fmt_si};
 pub use schema::{
     Analysis, Case, Channel, Coupling, Cylinder, Fem, Fluid, Inflow, InterfaceVelocity, Plate,
-    PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, TensileInstabilityControl, SolidModel, SolidSph,
-    SteadyQuantity, SteadyStop, ViscousForm,
+    PlateModel, Predictor, Probe, Run, Scheme, ShiftingAtWalls, Solid, SolidModel, SolidSph,
+    SteadyQuantity, SteadyStop, TensileInstabilityControl, ViscousForm,
 };
 pub use validate::{
     H_OVER_DX_RANGE, MIN_CHANNEL_SPACINGS, MIN_PLATE_SPACINGS, WALL_CLEARANCE_SPACINGS,

@@ -169,7 +169,10 @@ pub struct Fluid {
     /// symmetric pressure form, so the momentum they exchange with a body is the reciprocal of
     /// its force); `"off"`: nowhere. Left out of the written case when `"everywhere"`, so the
     /// case hash of earlier runs stays.
-    #[serde(default, skip_serializing_if = "TensileInstabilityControl::is_everywhere")]
+    #[serde(
+        default,
+        skip_serializing_if = "TensileInstabilityControl::is_everywhere"
+    )]
     pub tensile_instability_control: TensileInstabilityControl,
     /// `inflow`, default `"parabolic"`: inflow profile (the only one for now).
     #[serde(default)]

@@ -111,9 +111,14 @@ mod tests {
         };
         assert_eq!(load(&[]).unwrap(), (true, true));
         let key = "fluid.tensile_instability_control";
-        assert_eq!(load(&[&format!("{key}=away_from_walls")]).unwrap(), (true, false));
+        assert_eq!(
+            load(&[&format!("{key}=away_from_walls")]).unwrap(),
+            (true, false)
+        );
         assert_eq!(load(&[&format!("{key}=off")]).unwrap(), (false, true));
-        let err = load(&[&format!("{key}=sometimes")]).unwrap_err().to_string();
+        let err = load(&[&format!("{key}=sometimes")])
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("tensile_instability_control"), "{err}");
     }
 
