@@ -23,7 +23,7 @@ use crate::monaghan_viscosity;
 use crate::morris_viscosity;
 use crate::particle_shifting::{self, AntiClumpingPower};
 use crate::scene::ParticleKind;
-use crate::tensile_instability_control::pressure_pair;
+use crate::tensile_instability_control::{difference_form, pressure_pair};
 use rayon::prelude::*;
 
 /// Per-run constants of the pair sums.
@@ -44,6 +44,8 @@ pub struct Coefficients {
     /// TIC for the fluid particles with a boundary particle in their support too
     /// (`FluidParams::tic_beside_walls`).
     pub tic_beside_walls: bool,
+    /// Switch pressure of TIC p_s [Pa] (`FluidParams::tic_switch_pressure`).
+    pub tic_switch_pressure: f64,
     /// δ h c0 [m²/s] (0 without diffusion).
     pub delta_h_c0: f64,
     /// Antuono correction on.
@@ -197,6 +199,7 @@ impl<K: Kernel> View<'_, K> {
                 // TIC for this particle: everywhere, or (`tic_beside_walls = false`) only
                 // where no boundary particle is within the support.
                 let tic_i = c.tic && (c.tic_beside_walls || !self.has_wall_neighbour(i));
+                let diff_i = difference_form(pi, tic_i, c.tic_switch_pressure);
                 let mut sx = 0.0;
                 let mut sy = 0.0;
                 let (pos, vel, pj, vol) = (self.pos, self.vel, self.p, self.vol);
@@ -207,7 +210,7 @@ impl<K: Kernel> View<'_, K> {
                     support2,
                     |j, dx, dy, r2| {
                         let g = self.kernel.grad_factor(r2.sqrt());
-                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], tic_i);
+                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], diff_i);
                         let kappa = 0.5
                             * (ci + cj[j])
                             * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
@@ -229,7 +232,7 @@ impl<K: Kernel> View<'_, K> {
                     xi,
                     support2,
                     |k, dx, dy, r2| {
-                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, tic_i && c.tic_at_walls);
+                        let f = self.wall_pair(i, k, [dx, dy], r2, v_i, diff_i && c.tic_at_walls);
                         a_i[0] += f[0] * inv_m;
                         a_i[1] += f[1] * inv_m;
                     },
@@ -255,7 +258,8 @@ impl<K: Kernel> View<'_, K> {
         found
     }
 
-    /// Force on fluid particle i from boundary particle k (pressure + viscous).
+    /// Force on fluid particle i from boundary particle k (pressure + viscous), with TIC's
+    /// difference form for the pressure if `difference`.
     #[inline(always)]
     fn wall_pair(
         &self,
@@ -264,7 +268,7 @@ impl<K: Kernel> View<'_, K> {
         rik: [f64; 2],
         r2: f64,
         v_i: f64,
-        tic: bool,
+        difference: bool,
     ) -> [f64; 2] {
         let c = self.c;
         let pi = self.p[i];
@@ -275,7 +279,7 @@ impl<K: Kernel> View<'_, K> {
         } else {
             dummy_walls::wall_pressure(pi, rhoi, c.gravity, self.wall_acc[k], rik)
         };
-        let f = self.grad_norm[i] * pressure_pair(pi, pk, tic);
+        let f = self.grad_norm[i] * pressure_pair(pi, pk, difference);
         let (kappa, dv) = if c.no_slip {
             (
                 self.visc_norm[i] * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2),

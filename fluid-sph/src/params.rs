@@ -176,6 +176,13 @@ pub struct FluidParams {
     /// which mixes the two). Default true (TIC everywhere).
     #[serde(default = "default_true")]
     pub tic_beside_walls: bool,
+    /// Pressure below which TIC's difference form acts, p_s [Pa]: F_ij = p_j − p_i for
+    /// p_i < p_s. Default 0 (Sun et al. 2018). A value above every pressure of the flow makes
+    /// the pressure term the difference form for every particle TIC covers, so that a uniform
+    /// pressure exerts no force on them (with `tic_beside_walls = false`: everywhere but
+    /// beside walls). Compared with the absolute pressure, background pressure included.
+    #[serde(default)]
+    pub tic_switch_pressure: f64,
     /// Particle shifting; `None` switches it off. Default `Some(ShiftingParams::default())`.
     pub shifting: Option<ShiftingParams>,
     /// Wall no-slip treatment in the viscous term, default `Mirror`.
@@ -241,6 +248,7 @@ impl Default for FluidParams {
             tensile_instability_control: true,
             tic_at_walls: true,
             tic_beside_walls: true,
+            tic_switch_pressure: 0.0,
             shifting: Some(ShiftingParams::default()),
             wall_viscosity: WallViscosity::Mirror,
             wall_extrapolation: WallExtrapolation::Pairwise,
@@ -365,6 +373,12 @@ impl FluidParams {
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
             return bad("gravity must be finite");
+        }
+        if !self.tic_switch_pressure.is_finite() {
+            return bad(&format!(
+                "tic_switch_pressure must be finite, got {}",
+                self.tic_switch_pressure
+            ));
         }
         Ok(())
     }

@@ -347,6 +347,7 @@ impl<K: Kernel> FluidSolver<K> {
             tic: params.tensile_instability_control,
             tic_at_walls: params.tic_at_walls,
             tic_beside_walls: params.tic_beside_walls,
+            tic_switch_pressure: params.tic_switch_pressure,
             delta_h_c0: delta * h * params.sound_speed,
             antuono: antuono && delta > 0.0,
             shifting: params
