@@ -127,6 +127,10 @@ enum BenchCommand {
         /// fraction of Δx at every Δx).
         #[arg(long, default_value_t = fluid_sph::bench::DEFAULT_WARMUP_STEPS)]
         warmup: usize,
+        /// Override a fluid parameter, `FIELD:=JSON` by its serde name (e.g.
+        /// `tic_beside_walls:=false`), to measure what a method knob costs (repeatable).
+        #[arg(long = "param", value_name = "FIELD:=JSON")]
+        params: Vec<String>,
     },
     /// The machine's own ceiling: a compute-bound, a memory-bound and a fork–join kernel on
     /// 1 and 2 threads, so that the fluid's thread speed-up can be read against what the
@@ -561,11 +565,13 @@ fn bench(which: BenchCommand) -> Result<ExitCode> {
             seconds,
             passes,
             warmup,
+            params,
         } => {
             let mut opts = fluid_sph::bench::BenchOptions {
                 seconds,
                 warmup,
                 pass_timing: passes.map(Into::into),
+                overrides: params,
                 ..Default::default()
             };
             if !dx.is_empty() {

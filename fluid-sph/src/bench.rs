@@ -25,6 +25,9 @@ pub struct BenchResult {
     pub threads: usize,
     /// Timed steps.
     pub steps: u64,
+    /// The `FIELD:=JSON` overrides of the fluid parameters measured (left out when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub params: Vec<String>,
     /// Wall time per fluid particle per step [µs].
     pub us_per_particle_step: f64,
     /// Wall time per step [ms].
@@ -73,6 +76,9 @@ pub struct BenchOptions {
     pub warmup: usize,
     /// Time every pass on this clock (default `None`: off).
     pub pass_timing: Option<crate::solver::PassClock>,
+    /// `FIELD:=JSON` overrides of the fluid parameters ([`FluidParams::with_overrides`]),
+    /// to measure what a method knob costs (default none).
+    pub overrides: Vec<String>,
 }
 
 impl Default for BenchOptions {
@@ -83,6 +89,7 @@ impl Default for BenchOptions {
             seconds: 3.0,
             warmup: DEFAULT_WARMUP_STEPS,
             pass_timing: None,
+            overrides: Vec::new(),
         }
     }
 }
@@ -91,6 +98,15 @@ impl Default for BenchOptions {
 /// channel (Ū = 1 m/s, c0 = 15 m/s) with cylinder and rigid plate, open ends without the
 /// ramp, every particle started with the developed parabolic inflow profile.
 pub fn bench_solver(dx: f64, threads: usize) -> Result<(FluidSolver, FluidParams), SphError> {
+    bench_solver_with(dx, threads, &[] as &[&str])
+}
+
+/// [`bench_solver`] with `FIELD:=JSON` overrides of its fluid parameters.
+pub fn bench_solver_with<S: AsRef<str>>(
+    dx: f64,
+    threads: usize,
+    overrides: &[S],
+) -> Result<(FluidSolver, FluidParams), SphError> {
     let mean = 1.0;
     let params = FluidParams {
         dx,
@@ -98,7 +114,8 @@ pub fn bench_solver(dx: f64, threads: usize) -> Result<(FluidSolver, FluidParams
         sound_speed: 15.0 * mean,
         threads,
         ..FluidParams::default()
-    };
+    }
+    .with_overrides(overrides)?;
     let mut geom = ChannelGeometry::turek_hron(mean, true);
     if let crate::ChannelEnds::Open(ref mut inflow) = geom.ends {
         inflow.ramp_time = 0.0;
@@ -122,7 +139,7 @@ pub fn bench(
     let mut out = Vec::new();
     for &dx in &opts.dx {
         for &threads in &opts.threads {
-            let (mut solver, params) = bench_solver(dx, threads)?;
+            let (mut solver, params) = bench_solver_with(dx, threads, &opts.overrides)?;
             let warmup = opts.warmup;
             solver.in_pool(|solver| -> Result<(), SphError> {
                 for _ in 0..warmup {
@@ -159,6 +176,7 @@ pub fn bench(
                 dx,
                 threads: solver.threads(),
                 steps,
+                params: opts.overrides.clone(),
                 us_per_particle_step: wall * 1e6 / (steps as f64 * n as f64),
                 ms_per_step: wall * 1e3 / steps as f64,
                 cpu_us_per_particle_step: cpu.map(|c| c * 1e6 / (steps as f64 * n as f64)),

@@ -116,6 +116,9 @@ pub struct View<'a, K: Kernel> {
     /// Shepard-extrapolated no-slip dummy velocities 2 v_k − v̄_k (empty unless
     /// `c.shepard_walls`).
     pub wall_v_no_slip: &'a [[f64; 2]],
+    /// Whether a boundary particle lies within each moving particle's support (empty unless
+    /// TIC is on and `c.tic_beside_walls` is off; see [`View::beside_walls`]).
+    pub beside_wall: &'a [bool],
 }
 
 /// Particles per rayon task in the pair passes: from `MIN_LEN` to `MAX_LEN`, 15–60 µs of work
@@ -197,8 +200,10 @@ impl<K: Kernel> View<'_, K> {
                 let bi = self.grad_norm[i];
                 let (ix, iy) = self.cell_xy(i);
                 // TIC for this particle: everywhere, or (`tic_beside_walls = false`) only
-                // where no boundary particle is within the support.
-                let tic_i = c.tic && (c.tic_beside_walls || !self.has_wall_neighbour(i));
+                // where no boundary particle is within the support; then a pair with a
+                // particle beside a wall takes the symmetric form too (see `beside_walls`).
+                let all_pairs_tic = c.tic_beside_walls;
+                let tic_i = c.tic && (all_pairs_tic || !self.beside_wall[i]);
                 let diff_i = difference_form(pi, tic_i, c.tic_switch_pressure);
                 let mut sx = 0.0;
                 let mut sy = 0.0;
@@ -210,7 +215,13 @@ impl<K: Kernel> View<'_, K> {
                     support2,
                     |j, dx, dy, r2| {
                         let g = self.kernel.grad_factor(r2.sqrt());
-                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], diff_i);
+                        let f = 0.5
+                            * (bi + bj[j])
+                            * pressure_pair(
+                                pi,
+                                pj[j],
+                                diff_i && (all_pairs_tic || !self.beside_wall[j]),
+                            );
                         let kappa = 0.5
                             * (ci + cj[j])
                             * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
@@ -243,19 +254,31 @@ impl<K: Kernel> View<'_, K> {
             });
     }
 
-    /// Whether a boundary particle lies within the support of particle i.
-    #[inline(always)]
-    fn has_wall_neighbour(&self, i: usize) -> bool {
+    /// Pre-pass of TIC away from walls (`FluidParams::tic_beside_walls = false`): whether a
+    /// boundary particle lies within the support of each moving particle. Such a particle
+    /// takes the symmetric form p_i + p_j for all its pairs, and its fluid neighbours take it
+    /// for their pair with it, so every pair that touches the wall layer is antisymmetric:
+    /// the layer exchanges exactly opposite momenta with the body and with the fluid beyond
+    /// it. (Deciding per particle only, a particle beside a wall with p < 0 is pulled by its
+    /// TIC neighbours without pulling them; on an impulsive start that stopped a run within
+    /// 71 steps.)
+    pub fn beside_walls(&self, out: &mut [bool]) {
         let support2 = self.kernel.support_radius().powi(2);
-        let mut found = false;
-        let (ix, iy) = self.cell_xy(i);
-        self.wall_cells.ranges(ix, iy).for_each_in_support(
-            self.wall_pos,
-            self.pos[i],
-            support2,
-            |_, _, _, _| found = true,
-        );
-        found
+        out.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .with_max_len(MAX_LEN)
+            .enumerate()
+            .for_each(|(i, b)| {
+                let mut found = false;
+                let (ix, iy) = self.cell_xy(i);
+                self.wall_cells.ranges(ix, iy).for_each_in_support(
+                    self.wall_pos,
+                    self.pos[i],
+                    support2,
+                    |_, _, _, _| found = true,
+                );
+                *b = found;
+            });
     }
 
     /// Force on fluid particle i from boundary particle k (pressure + viscous), with TIC's

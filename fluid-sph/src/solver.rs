@@ -119,6 +119,9 @@ struct Scratch {
     wall_p: Vec<f64>,
     /// Shepard-extrapolated no-slip dummy velocities [m/s] (with `WallExtrapolation::Shepard`).
     wall_v_no_slip: Vec<[f64; 2]>,
+    /// Whether a boundary particle lies within each moving particle's support (with
+    /// `FluidParams::tic_beside_walls = false`; empty otherwise).
+    beside_wall: Vec<bool>,
     /// Viscous part of the force on each body at the last step [N/m] (zero for bodies whose
     /// force is not tracked).
     body_force_viscous: Vec<[f64; 2]>,
@@ -908,6 +911,7 @@ impl<K: Kernel> FluidSolver<K> {
             wall_vol: &st.wall_vol,
             wall_p: &self.scratch.wall_p,
             wall_v_no_slip: &self.scratch.wall_v_no_slip,
+            beside_wall: &self.scratch.beside_wall,
         }
     }
 
@@ -938,6 +942,12 @@ impl<K: Kernel> FluidSolver<K> {
             self.view().wall_shepard(&mut wp, &mut wv);
             self.scratch.wall_p = wp;
             self.scratch.wall_v_no_slip = wv;
+        }
+        if self.coeffs.tic && !self.coeffs.tic_beside_walls {
+            let mut beside = std::mem::take(&mut self.scratch.beside_wall);
+            beside.resize(self.state.pos.len(), false);
+            self.view().beside_walls(&mut beside);
+            self.scratch.beside_wall = beside;
         }
     }
 
