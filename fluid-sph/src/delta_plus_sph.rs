@@ -200,10 +200,8 @@ impl<K: Kernel> View<'_, K> {
                 let bi = self.grad_norm[i];
                 let (ix, iy) = self.cell_xy(i);
                 // TIC for this particle: everywhere, or (`tic_beside_walls = false`) only
-                // where no boundary particle is within the support; then a pair with a
-                // particle beside a wall takes the symmetric form too (see `beside_walls`).
-                let all_pairs_tic = c.tic_beside_walls;
-                let tic_i = c.tic && (all_pairs_tic || !self.beside_wall[i]);
+                // where no boundary particle is within the support (see `beside_walls`).
+                let tic_i = c.tic && (c.tic_beside_walls || !self.beside_wall[i]);
                 let diff_i = difference_form(pi, tic_i, c.tic_switch_pressure);
                 let mut sx = 0.0;
                 let mut sy = 0.0;
@@ -215,13 +213,7 @@ impl<K: Kernel> View<'_, K> {
                     support2,
                     |j, dx, dy, r2| {
                         let g = self.kernel.grad_factor(r2.sqrt());
-                        let f = 0.5
-                            * (bi + bj[j])
-                            * pressure_pair(
-                                pi,
-                                pj[j],
-                                diff_i && (all_pairs_tic || !self.beside_wall[j]),
-                            );
+                        let f = 0.5 * (bi + bj[j]) * pressure_pair(pi, pj[j], diff_i);
                         let kappa = 0.5
                             * (ci + cj[j])
                             * morris_viscosity::pair_factor(c.two_mu, r2, c.eta_h2);
@@ -256,12 +248,14 @@ impl<K: Kernel> View<'_, K> {
 
     /// Pre-pass of TIC away from walls (`FluidParams::tic_beside_walls = false`): whether a
     /// boundary particle lies within the support of each moving particle. Such a particle
-    /// takes the symmetric form p_i + p_j for all its pairs, and its fluid neighbours take it
-    /// for their pair with it, so every pair that touches the wall layer is antisymmetric:
-    /// the layer exchanges exactly opposite momenta with the body and with the fluid beyond
-    /// it. (Deciding per particle only, a particle beside a wall with p < 0 is pulled by its
-    /// TIC neighbours without pulling them; on an impulsive start that stopped a run within
-    /// 71 steps.)
+    /// takes the symmetric form p_i + p_j for all its pairs; every other particle keeps TIC
+    /// for all of its own. The decision is per particle, so that each particle's pair sum is
+    /// of one form: a sum that mixes the forms carries 2 p_i Σ_j V_j ∇_iW_ij over part of the
+    /// support only, a force towards the mixed-in neighbours. Deciding per pair instead (the
+    /// symmetric form on both sides of a pair that touches the wall layer, which conserves
+    /// momentum there) did that to the particles next to the layer: on the oscillating
+    /// cylinder it gave k_a 1.10 and k_d 0.34 against 1.90 and 0.83 (fluid-sph/docs/
+    /// validation.md, session 24).
     pub fn beside_walls(&self, out: &mut [bool]) {
         let support2 = self.kernel.support_radius().powi(2);
         out.par_iter_mut()

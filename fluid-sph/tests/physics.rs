@@ -82,11 +82,8 @@ fn pair_forces_sum_to_zero() {
 
 /// With `tic_beside_walls = false` TIC acts only away from walls: on a disordered box whose
 /// pressures straddle zero, each fluid particle with a boundary particle within its support
-/// gets exactly the force of the solver without TIC, and each particle with no such particle
-/// within its own support or its neighbours' exactly that of the solver with TIC; both groups
-/// hold particles for which the two solvers differ. The particles in between (a neighbour
-/// beside a wall) take the symmetric form for that pair only: their force differs from both
-/// solvers' for some of them.
+/// gets exactly the force of the solver without TIC, every other particle exactly that of the
+/// solver with TIC, and both groups hold particles for which the two solvers differ.
 #[test]
 fn tic_left_out_beside_walls() {
     let tic = FluidParams {
@@ -113,36 +110,32 @@ fn tic_left_out_beside_walls() {
     );
     let state = solver.state();
     let support2 = solver.kernel().support_radius().powi(2);
-    let within = |x: [f64; 2], y: [f64; 2]| {
-        let r2 = (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
-        r2 < support2 && r2 > 0.0
-    };
-    let beside: Vec<bool> = state
-        .pos
-        .iter()
-        .map(|&x| state.wall_pos.iter().any(|&w| within(x, w)))
-        .collect();
-    let (mut beside_differing, mut away_differing, mut between_own) = (0, 0, 0);
+    let (mut beside_differing, mut away_differing) = (0, 0);
     for i in 0..state.pos.len() {
         if state.kind[i] != ParticleKind::Fluid {
             continue;
         }
         let x = state.pos[i];
-        let next_to_beside = (0..state.pos.len()).any(|j| beside[j] && within(x, state.pos[j]));
-        if beside[i] {
-            assert_eq!(c[i], b[i], "particle {i} at {x:?}, beside a wall");
-            beside_differing += usize::from(a[i] != b[i]);
-        } else if !next_to_beside {
-            assert_eq!(c[i], a[i], "particle {i} at {x:?}, away from walls");
-            away_differing += usize::from(a[i] != b[i]);
-        } else {
-            between_own += usize::from(c[i] != a[i] && c[i] != b[i]);
+        let beside = state.wall_pos.iter().any(|w| {
+            let r2 = (x[0] - w[0]).powi(2) + (x[1] - w[1]).powi(2);
+            r2 < support2 && r2 > 0.0
+        });
+        let expected = if beside { b[i] } else { a[i] };
+        assert_eq!(
+            c[i], expected,
+            "particle {i} at {x:?} (beside a wall: {beside})"
+        );
+        if a[i] != b[i] {
+            if beside {
+                beside_differing += 1;
+            } else {
+                away_differing += 1;
+            }
         }
     }
     assert!(
-        beside_differing > 10 && away_differing > 10 && between_own > 0,
-        "TIC must matter in every group: {beside_differing} beside walls, {away_differing} \
-         away, {between_own} between with a force of their own"
+        beside_differing > 10 && away_differing > 10,
+        "TIC must matter in both groups: {beside_differing} beside walls, {away_differing} away"
     );
 }
 
