@@ -167,7 +167,8 @@ pub struct Fluid {
     /// `"everywhere"`: every fluid particle with p < 0; `"away_from_walls"`: only particles
     /// with no boundary particle within their support (those beside a wall keep the
     /// symmetric pressure form, so the momentum they exchange with a body is the reciprocal of
-    /// its force); `"off"`: nowhere. Left out of the written case when `"everywhere"`, so the
+    /// its force; a diagnostic: it changes CFD2's drag at Δx 0.005 by −10 %); `"off"`:
+    /// nowhere. Left out of the written case when `"everywhere"`, so the
     /// case hash of earlier runs stays.
     #[serde(
         default,

@@ -173,7 +173,11 @@ pub struct FluidParams {
     /// from walls, as Sun et al. (2018) leave it out at the free surface. The momentum such
     /// a particle exchanges with a body is then the exact reciprocal of the body's force,
     /// and the particle's own pair sums stay of one form (unlike `tic_at_walls = false`,
-    /// which mixes the two). Default true (TIC everywhere).
+    /// which mixes the two). A diagnostic (fluid-sph/docs/validation.md, session 24): it
+    /// makes the oscillating cylinder's damping right, but at the edge of the wall layer a
+    /// layer particle with p < 0 is pulled by TIC neighbours that do not pull back, which
+    /// lowers CFD2's drag at Δx 0.005 by 10 % and stops an impulsive start. Default true
+    /// (TIC everywhere).
     #[serde(default = "default_true")]
     pub tic_beside_walls: bool,
     /// Pressure below which TIC's difference form acts, p_s [Pa]: F_ij = p_j − p_i for
