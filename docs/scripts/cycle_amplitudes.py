@@ -8,10 +8,13 @@ the upward crossings of the midline (max + min)/2 of that span, and prints for e
 cycle the half-range (max - min)/2 [mm] and 1/period [Hz], then the mean amplitude and
 frequency over the cycles with the sample standard deviation of the amplitude. The benchmark's
 own definition uses the last full period only (`fsi report`); this mean says how far one
-period is from the run's typical cycle. REF_MM / REF_HZ default to Featflow's FSI2 values,
+period is from the run's typical cycle. Over the same whole cycles it also fits the lift's
+first harmonic at the mean frequency (amplitude, and the RMS of what is left about it, the
+force noise) and prints the drag mean. REF_MM / REF_HZ default to Featflow's FSI2 values,
 81.66 mm and 1.93 Hz (Turek & Hron 2006).
 """
 import csv
+import math
 import sys
 
 
@@ -21,12 +24,14 @@ def main():
     path, t0 = sys.argv[1], float(sys.argv[2])
     ref_mm = float(sys.argv[3]) if len(sys.argv) > 3 else 81.66
     ref_hz = float(sys.argv[4]) if len(sys.argv) > 4 else 1.93
-    t, y = [], []
+    t, y, lift, drag = [], [], [], []
     with open(path) as f:
         for row in csv.DictReader(f):
             if float(row["t"]) >= t0:
                 t.append(float(row["t"]))
                 y.append(1e3 * float(row["uy_A"]))
+                lift.append(float(row["lift"]))
+                drag.append(float(row["drag"]))
     if len(y) < 3:
         sys.exit(f"{path}: fewer than 3 samples after t = {t0} s")
     mid = 0.5 * (max(y) + min(y))
@@ -46,6 +51,19 @@ def main():
     print(
         f"n={n} mean amp {mean_a:.2f} mm ({100 * (mean_a / ref_mm - 1):+.1f} %), sd {sd:.2f}, "
         f"mean f {mean_f:.4f} ({100 * (mean_f / ref_hz - 1):+.2f} %)"
+    )
+    span = range(ups[0], ups[-1])
+    m = len(span)
+    w = 2 * math.pi * mean_f
+    lift_mean = sum(lift[i] for i in span) / m
+    c = 2 / m * sum((lift[i] - lift_mean) * math.cos(w * t[i]) for i in span)
+    s = 2 / m * sum((lift[i] - lift_mean) * math.sin(w * t[i]) for i in span)
+    rest = [lift[i] - lift_mean - c * math.cos(w * t[i]) - s * math.sin(w * t[i]) for i in span]
+    rms = (sum(r * r for r in rest) / m) ** 0.5
+    drag_mean = sum(drag[i] for i in span) / m
+    print(
+        f"over {t[ups[0]]:.3f}-{t[ups[-1]]:.3f} s: lift 1st harmonic {math.hypot(c, s):.1f} N "
+        f"(residual RMS {rms:.1f} N), drag mean {drag_mean:.1f} N"
     )
 
 
