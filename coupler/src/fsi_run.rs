@@ -485,6 +485,11 @@ fn couple(
             IterationLog::create(&iterations_path).map_err(|e| plain(e.into()))?,
         )
     };
+    // One `write` per interval instead of three per window (session 25: they were 10–15 % of
+    // the loop's transport share); flushed before every checkpoint and at the end.
+    probes.set_flush_interval(LOG_FLUSH_INTERVAL);
+    coupling_log.set_flush_interval(LOG_FLUSH_INTERVAL);
+    iteration_log.out.set_flush_interval(LOG_FLUSH_INTERVAL);
     let timing_before = st.timing;
     let wall_before = timing_before.wall_s;
     let t_first = st.t;
@@ -494,6 +499,7 @@ fn couple(
     // its split too).
     let loop_start = Instant::now();
     let at_loop_start = [pair.link.timing(FLUID), pair.link.timing(solid.name())];
+    let waiting_at_start = pair.link.waiting();
     let timings = std::cell::Cell::new(at_loop_start);
     // The split so far, over all segments of the run.
     let totals = |now: [LinkTiming; 2]| {
@@ -597,6 +603,11 @@ fn couple(
             st.next_window = w + 1;
             st.t = t1;
             st.scheme = scheme.export_state();
+            let flushed = probes
+                .flush()
+                .and_then(|()| coupling_log.flush())
+                .and_then(|()| iteration_log.out.flush());
+            flushed.map_err(|e| Box::new((e.into(), Some(partial(&scheme, t1)))))?;
             st.probes_len = file_len(&probes_path).map_err(&plain)?;
             st.coupling_len = file_len(&coupling_path).map_err(&plain)?;
             st.iterations_len = file_len(&iterations_path).map_err(&plain)?;
@@ -616,6 +627,11 @@ fn couple(
         }
     }
 
+    let flushed = probes
+        .flush()
+        .and_then(|()| coupling_log.flush())
+        .and_then(|()| iteration_log.out.flush());
+    flushed.map_err(|e| Box::new((e.into(), Some(partial(&scheme, t_reached)))))?;
     // Finish: both report their sizes and flush.
     let (f, s) = pair.both(Command::Finish).map_err(|e| {
         Box::new((
@@ -627,6 +643,23 @@ fn couple(
         ))
     })?;
     let timing = totals([pair.link.timing(FLUID), pair.link.timing(solid.name())]);
+    let mut timing_json = timing.to_json();
+    if let Some(o) = timing_json.as_object_mut() {
+        // The coupler's side of this segment's loop (a resumed or forked run's earlier
+        // segments are not in it): sending, waiting for replies, its own work.
+        let (w0, w1) = (waiting_at_start, pair.link.waiting());
+        let (send_s, wait_s) = (w1.send_s - w0.send_s, w1.wait_s - w0.wait_s);
+        let loop_s = loop_start.elapsed().as_secs_f64();
+        o.insert(
+            "segment".into(),
+            serde_json::json!({
+                "loop_s": loop_s,
+                "send_s": send_s,
+                "reply_wait_s": wait_s,
+                "coupler_work_s": (loop_s - send_s - wait_s).max(0.0),
+            }),
+        );
+    }
     let mut summary = Summary::new(&case.name, RunStatus::Ok);
     summary.sim_time_s = t_reached;
     summary.threads = opts
@@ -641,7 +674,7 @@ fn couple(
         Some(solid.solid_summary(s.first().copied().unwrap_or(solid_size as f64) as u64));
     summary.coupling = Some(coupling_summary(case, &scheme));
     summary.wall_time_s = timing.wall_s;
-    summary.extra.insert("timing".into(), timing.to_json());
+    summary.extra.insert("timing".into(), timing_json);
     if resumed {
         summary.extra.insert(
             "restart".into(),
@@ -677,6 +710,11 @@ fn couple(
     }
     Ok(summary)
 }
+
+/// How often the coupler's per-window logs (probes.csv, coupling.csv,
+/// coupling_iterations.csv) reach their files at most: a `kill -9` of the coupler loses at
+/// most this much of them (a checkpoint and the end of the run flush them).
+const LOG_FLUSH_INTERVAL: Duration = Duration::from_millis(500);
 
 /// Writes one checkpoint generation (the state at the start of window `st.next_window`): the
 /// participants' files first, then `coupler.bin` atomically (the commit), then the previous
@@ -733,7 +771,10 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
 /// cost, except that the solid's handlers of the commands sent to both at once (Accept, Write)
 /// overlap the fluid's and are subtracted too, which can only lower it by that (small) handler
 /// time; `coupler_s`: the time outside the loop (start-up: processes, solver set-up, `Setup`,
-/// `Load`; `Finish`); `calls`: requests in the loop; `wall_s`: the run's wall time.
+/// `Load`; `Finish`); `calls`: requests in the loop; `wall_s`: the run's wall time. The
+/// summary adds `segment`, the coupler's side of the last segment only (not saved in
+/// checkpoints): `send_s`, `reply_wait_s` ([`crate::transport::LinkWaiting`]) and
+/// `coupler_work_s`, the rest of that segment's loop.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct LoopTiming {
     fluid_busy_s: f64,
@@ -788,18 +829,16 @@ impl LoopTiming {
 /// omega`), the residual being the relative displacement residual ‖x̃ − x‖₂/‖x̃‖₂ before
 /// relaxation, so that the convergence inside each window can be studied.
 struct IterationLog {
-    out: std::io::BufWriter<std::fs::File>,
-    path: std::path::PathBuf,
+    out: fsi_reference::LineFile,
 }
 
 impl IterationLog {
     fn create(path: &std::path::Path) -> Result<Self, fsi_reference::RunDirError> {
         let file = std::fs::File::create(path).map_err(|e| io_error(path, e))?;
         let mut log = Self {
-            out: std::io::BufWriter::new(file),
-            path: path.to_path_buf(),
+            out: fsi_reference::LineFile::new(file, path),
         };
-        log.put("window,t,iteration,residual,omega\n")?;
+        log.out.line("window,t,iteration,residual,omega")?;
         Ok(log)
     }
 
@@ -807,35 +846,26 @@ impl IterationLog {
     fn resume(path: &std::path::Path, len: u64) -> Result<Self, fsi_reference::RunDirError> {
         let file = fsi_reference::rundir::truncate_for_append(path, len)?;
         Ok(Self {
-            out: std::io::BufWriter::new(file),
-            path: path.to_path_buf(),
+            out: fsi_reference::LineFile::new(file, path),
         })
-    }
-
-    fn put(&mut self, text: &str) -> Result<(), fsi_reference::RunDirError> {
-        use std::io::Write;
-        self.out
-            .write_all(text.as_bytes())
-            .map_err(|e| io_error(&self.path, e))
     }
 
     fn write(
         &mut self,
         r: &crate::acceleration::WindowRecord,
     ) -> Result<(), fsi_reference::RunDirError> {
-        use std::io::Write;
         for it in &r.history {
             let omega = it.omega.map_or(String::new(), |w| format!("{w:e}"));
             let line = format!(
-                "{},{:e},{},{:e},{omega}\n",
+                "{},{:e},{},{:e},{omega}",
                 r.window.index,
                 r.window.t + r.window.dt,
                 it.iteration,
                 it.max_relative
             );
-            self.put(&line)?;
+            self.out.line(&line)?;
         }
-        self.out.flush().map_err(|e| io_error(&self.path, e))
+        Ok(())
     }
 }
 

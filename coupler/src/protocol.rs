@@ -6,12 +6,19 @@
 //! | command | request payload | reply payload (status Ok) |
 //! |---|---|---|
 //! | [`Command::Setup`] | whatever the coupler forwards (e.g. the fluid's interface points, for the solid) | the participant's contribution (e.g. its interface points) |
-//! | [`Command::Advance`] | interface input of window `window`, iteration `iteration` | interface output |
-//! | [`Command::Accept`] | – | – |
+//! | [`Command::Advance`] | interface input of window `window`, iteration `iteration` | interface output, then [`ADVANCE_MONITORS`] monitor values |
+//! | [`Command::Accept`] | – | the monitor values |
 //! | [`Command::Write`] | – | – |
 //! | [`Command::Finish`] | – | – |
 //! | [`Command::Save`] | – | the size of the restart file written (bytes) |
 //! | [`Command::Load`] | – | – |
+//!
+//! A window is accepted implicitly (protocol version 4): the first request that is not an
+//! `Advance` of the open window (iteration 0 of the next window, `Write`, `Save`, `Load`,
+//! `Finish`) commits the state the window's last `Advance` reached, before it is handled. The
+//! monitor values the coupler logs per window (forces, a tip displacement) end every `Advance`
+//! reply, so it keeps those of the iteration it accepts and sends nothing at the window's end.
+//! An explicit [`Command::Accept`] still commits the open window and replies its monitors.
 //!
 //! A reply with status [`Status::Error`] carries an [`ErrorCode`] in the header and a UTF-8
 //! message in the payload (packed eight bytes per `f64` word, see [`encode_text`]), so messages
@@ -33,7 +40,13 @@ pub const MAGIC: u32 = 0x4653_4943;
 
 /// Version of this message model. Bump on any change of [`Header`] or of the meaning of a
 /// command or payload.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
+
+/// How many monitor values end every `Advance` reply (protocol version 4): what the
+/// participant reports of the window as advanced so far (the fluid: drag, lift, fluid steps;
+/// the solid: u_x(A), u_y(A), solver work). Before version 4 the `Accept` reply carried them,
+/// and each window cost one more round trip to each participant.
+pub const ADVANCE_MONITORS: usize = 3;
 
 /// Header kind of a request (coupler → participant).
 pub const KIND_REQUEST: u32 = 1;
@@ -139,9 +152,10 @@ pub enum Command {
     /// message), exchange interface data (points in material coordinates, volumes …).
     Setup,
     /// Advance the coupling window `[t, t + dt]` (index `window`, sub-iteration `iteration`)
-    /// with the interface input in the payload; reply with the interface output. Iteration 0
-    /// starts from the state the previous window was accepted with (the participant keeps
-    /// it); iteration k ≥ 1 of the same window first goes back to that state, so that a
+    /// with the interface input in the payload; reply with the interface output followed by
+    /// the [`ADVANCE_MONITORS`] monitor values. Iteration 0 of a new window first commits the
+    /// open window, if any (implicit accept), and starts from that state (the participant
+    /// keeps it); iteration k ≥ 1 of the same window first goes back to that state, so that a
     /// sub-iteration is one request. (Protocol version 2 had a separate `Restore` command
     /// before each repeated `Advance`: one more round trip to each participant per
     /// sub-iteration.)
@@ -155,7 +169,9 @@ pub enum Command {
         /// Sub-iteration k (0 for the first pass; k ≥ 1 restarts from the window's start).
         iteration: u64,
     },
-    /// The window converged: commit the state reached, make it the new checkpoint.
+    /// The window converged: commit the state reached, make it the new checkpoint; reply the
+    /// monitor values of its last `Advance`. Optional since protocol version 4: any request
+    /// other than an `Advance` of the open window commits it first (module docs).
     Accept {
         /// Window index n.
         window: u64,
@@ -170,7 +186,7 @@ pub enum Command {
     /// End of the run: flush outputs and end the serve loop.
     Finish,
     /// Restart: write the state at the start of window `window` (time `t`; between windows,
-    /// after the `Accept` of window − 1) to the participant's restart file for that window in
+    /// window − 1 accepted) to the participant's restart file for that window in
     /// the run directory (`checkpoint/NAME-WINDOW.bin`), atomically.
     Save {
         /// Index of the next window.
@@ -300,6 +316,14 @@ pub enum ProtocolError {
         /// `payload_len` of the header.
         announced: u64,
         /// Words actually received.
+        received: usize,
+    },
+    /// An `Advance` reply too short to end with the [`ADVANCE_MONITORS`] monitor values.
+    #[error(
+        "`advance` reply of {received} values: it must end with {ADVANCE_MONITORS} monitor values"
+    )]
+    MissingMonitors {
+        /// Values received.
         received: usize,
     },
     /// A reply answers another request than the one outstanding.

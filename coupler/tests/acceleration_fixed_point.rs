@@ -415,8 +415,9 @@ fn linear_predictor_saves_iterations_on_a_linearly_moving_solution() {
 
 /// The same loop through the in-process transport, with participant threads serving the
 /// protocol: same iterates, and the participants see Setup, then per window Advance(k = 0),
-/// Advance(1), …, Advance(k), Accept, and Finish (one request per participant and
-/// sub-iteration).
+/// Advance(1), …, Advance(k), and Finish: one request per participant and sub-iteration, none
+/// to accept (protocol version 4). The monitors kept per window are those of its last
+/// Advance replies.
 #[test]
 fn remote_pair_over_in_process_transport_matches_the_local_pair() {
     let p = Problem::new();
@@ -429,36 +430,29 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
         let p = Problem::new();
         workers.push(std::thread::spawn(move || {
             let mut server = ParticipantServer::new(end, 99);
-            let mut accepted: Option<u64> = None;
             let mut last: Option<(u64, u64)> = None;
             server.serve(|cmd, input, output| {
                 log.send((name.to_owned(), *cmd)).unwrap();
-                match *cmd {
-                    Command::Advance {
-                        window, iteration, ..
-                    } => {
-                        let follows = match last {
-                            Some((w, k)) if w == window => iteration == k + 1,
-                            _ => iteration == 0,
-                        };
-                        if !follows {
-                            return Err(HandlerError::solver("sub-iterations out of order"));
-                        }
-                        if accepted.is_some_and(|a| a + 1 != window) && window > 0 {
-                            return Err(HandlerError::solver("window skipped"));
-                        }
-                        last = Some((window, iteration));
-                        if name == "fluid" {
-                            output.extend(p.apply(window, input));
-                        } else {
-                            output.extend_from_slice(input);
-                        }
+                if let Command::Advance {
+                    window, iteration, ..
+                } = *cmd
+                {
+                    let follows = match last {
+                        Some((w, k)) if w == window => iteration == k + 1,
+                        Some((w, _)) => iteration == 0 && window == w + 1,
+                        None => iteration == 0 && window == 0,
+                    };
+                    if !follows {
+                        return Err(HandlerError::solver("sub-iterations out of order"));
                     }
-                    Command::Accept { window } => {
-                        accepted = Some(window);
-                        last = None;
+                    last = Some((window, iteration));
+                    if name == "fluid" {
+                        output.extend(p.apply(window, input));
+                    } else {
+                        output.extend_from_slice(input);
                     }
-                    _ => {}
+                    let tag = if name == "fluid" { 0.0 } else { 1.0 };
+                    output.extend_from_slice(&[window as f64, iteration as f64, tag]);
                 }
                 Ok(())
             })
@@ -488,6 +482,10 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
         let r = remote_loop.advance_window(&mut remote, window(n)).unwrap();
         let l = local_loop.advance_window(&mut local, window(n)).unwrap();
         assert_eq!(r, l);
+        let last = (r.iterations - 1) as f64;
+        let (f, s) = remote.accepted();
+        assert_eq!(f, [n as f64, last, 0.0], "fluid monitors of window {n}");
+        assert_eq!(s, [n as f64, last, 1.0], "solid monitors of window {n}");
         assert_eq!(remote_loop.interface(), local_loop.interface());
         iterations.push(r.iterations);
     }
@@ -520,7 +518,6 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
                     iteration: k,
                 });
             }
-            expected.push(Command::Accept { window: w.index });
         }
         expected.push(Command::Finish);
         assert_eq!(cmds, expected, "{name}");

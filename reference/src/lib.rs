@@ -62,7 +62,7 @@ pub use report::{
     report_with,
 };
 pub use rundir::{
-    CouplingLogWriter, CouplingRecord, LogWriter, ProbeRow, ProbeWriter, Probes, RunDir,
+    CouplingLogWriter, CouplingRecord, LineFile, LogWriter, ProbeRow, ProbeWriter, Probes, RunDir,
     RunDirError, RunDirOptions,
 };
 pub use steady::{SteadyCriterion, SteadyMonitor, SteadyVerdict};

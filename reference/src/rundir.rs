@@ -19,6 +19,7 @@ use crate::summary::Summary;
 use std::fs::{self, File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 use thiserror::Error;
 
 /// File name of the case as run.
@@ -283,12 +284,68 @@ pub struct ProbeRow {
     pub lift: Option<f64>,
 }
 
-/// Writer of probes.csv: one row per output interval, flushed after every row, values with
-/// full precision; refuses NaN/∞ (naming the column and time) and non-increasing times.
+/// A line-oriented output file (probes.csv, coupling.csv, …). Each line goes into a buffer
+/// that reaches the file after every line by default, so that a file read while the run goes
+/// on, or after the process was killed, is complete to its last line. With
+/// [`LineFile::set_flush_interval`] the buffer reaches the file at the first line written at
+/// least that long (wall time) after the last flush, at [`LineFile::flush`] and when the writer
+/// is dropped (also on an error return or a panic): a writer that emits a line every few
+/// milliseconds then costs one `write` system call per interval instead of one per line, and a
+/// `kill -9` loses at most the lines of the last interval.
 #[derive(Debug)]
-pub struct ProbeWriter {
+pub struct LineFile {
     out: BufWriter<File>,
     path: PathBuf,
+    flush_interval: Duration,
+    last_flush: Instant,
+}
+
+impl LineFile {
+    /// Wraps `file`, opened at `path` (named in errors); flushes after every line.
+    pub fn new(file: File, path: &Path) -> LineFile {
+        LineFile {
+            out: BufWriter::new(file),
+            path: path.to_path_buf(),
+            flush_interval: Duration::ZERO,
+            last_flush: Instant::now(),
+        }
+    }
+
+    /// Flush at most every `interval` of wall time (zero: after every line, the default).
+    pub fn set_flush_interval(&mut self, interval: Duration) {
+        self.flush_interval = interval;
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends `text` and a newline.
+    pub fn line(&mut self, text: &str) -> Result<(), RunDirError> {
+        self.out
+            .write_all(text.as_bytes())
+            .and_then(|_| self.out.write_all(b"\n"))
+            .map_err(io_err("writing", &self.path))?;
+        if self.last_flush.elapsed() >= self.flush_interval {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes what is buffered to the file.
+    pub fn flush(&mut self) -> Result<(), RunDirError> {
+        self.last_flush = Instant::now();
+        self.out.flush().map_err(io_err("writing", &self.path))
+    }
+}
+
+/// Writer of probes.csv: one row per output interval, flushed after every row (or
+/// at most every interval, [`ProbeWriter::set_flush_interval`]),
+/// values with full precision; refuses NaN/∞ (naming the column and time) and non-increasing times.
+#[derive(Debug)]
+pub struct ProbeWriter {
+    out: LineFile,
     columns: Vec<String>,
     last_t: Option<f64>,
 }
@@ -308,8 +365,7 @@ impl ProbeWriter {
         }
         let file = File::create(path).map_err(io_err("creating", path))?;
         let mut w = ProbeWriter {
-            out: BufWriter::new(file),
-            path: path.to_path_buf(),
+            out: LineFile::new(file, path),
             columns,
             last_t: None,
         };
@@ -330,8 +386,7 @@ impl ProbeWriter {
         let mut columns: Vec<String> = PROBE_COLUMNS.iter().map(|s| s.to_string()).collect();
         columns.extend(extra_columns.iter().map(|c| c.to_string()));
         Ok(ProbeWriter {
-            out: BufWriter::new(truncate_for_append(path, len)?),
-            path: path.to_path_buf(),
+            out: LineFile::new(truncate_for_append(path, len)?, path),
             columns,
             last_t,
         })
@@ -348,12 +403,17 @@ impl ProbeWriter {
     }
 
     fn line(&mut self, text: &str) -> Result<(), RunDirError> {
-        let path = self.path.clone();
-        self.out
-            .write_all(text.as_bytes())
-            .and_then(|_| self.out.write_all(b"\n"))
-            .and_then(|_| self.out.flush())
-            .map_err(io_err("writing", &path))
+        self.out.line(text)
+    }
+
+    /// Flush at most every `interval` of wall time ([`LineFile::set_flush_interval`]).
+    pub fn set_flush_interval(&mut self, interval: Duration) {
+        self.out.set_flush_interval(interval);
+    }
+
+    /// Writes the buffered rows to the file.
+    pub fn flush(&mut self) -> Result<(), RunDirError> {
+        self.out.flush()
     }
 
     /// Appends one row: the four probe values and one value per extra column. Nothing is
@@ -424,11 +484,11 @@ pub struct CouplingRecord {
     pub converged: bool,
 }
 
-/// Writer of coupling.csv, flushed after every window.
+/// Writer of coupling.csv, flushed after every window (or at most every interval,
+/// [`CouplingLogWriter::set_flush_interval`]).
 #[derive(Debug)]
 pub struct CouplingLogWriter {
-    out: BufWriter<File>,
-    path: PathBuf,
+    out: LineFile,
 }
 
 impl CouplingLogWriter {
@@ -436,8 +496,7 @@ impl CouplingLogWriter {
     pub fn create(path: &Path) -> Result<CouplingLogWriter, RunDirError> {
         let file = File::create(path).map_err(io_err("creating", path))?;
         let mut w = CouplingLogWriter {
-            out: BufWriter::new(file),
-            path: path.to_path_buf(),
+            out: LineFile::new(file, path),
         };
         w.line(&COUPLING_COLUMNS.join(","))?;
         Ok(w)
@@ -447,18 +506,22 @@ impl CouplingLogWriter {
     /// appends.
     pub fn resume(path: &Path, len: u64) -> Result<CouplingLogWriter, RunDirError> {
         Ok(CouplingLogWriter {
-            out: BufWriter::new(truncate_for_append(path, len)?),
-            path: path.to_path_buf(),
+            out: LineFile::new(truncate_for_append(path, len)?, path),
         })
     }
 
     fn line(&mut self, text: &str) -> Result<(), RunDirError> {
-        let path = self.path.clone();
-        self.out
-            .write_all(text.as_bytes())
-            .and_then(|_| self.out.write_all(b"\n"))
-            .and_then(|_| self.out.flush())
-            .map_err(io_err("writing", &path))
+        self.out.line(text)
+    }
+
+    /// Flush at most every `interval` of wall time ([`LineFile::set_flush_interval`]).
+    pub fn set_flush_interval(&mut self, interval: Duration) {
+        self.out.set_flush_interval(interval);
+    }
+
+    /// Writes the buffered rows to the file.
+    pub fn flush(&mut self) -> Result<(), RunDirError> {
+        self.out.flush()
     }
 
     /// Appends one window's record.
@@ -647,6 +710,38 @@ mod tests {
     use super::*;
     use crate::summary::RunStatus;
     use crate::test_util::TempDir;
+
+    #[test]
+    fn line_file_flushes_every_line_by_default_and_at_most_every_interval_when_asked() {
+        let tmp = TempDir::new("rundir-linefile");
+        let read = |p: &Path| fs::read_to_string(p).unwrap();
+        let every = tmp.path().join("every.csv");
+        let mut w = LineFile::new(File::create(&every).unwrap(), &every);
+        w.line("a").unwrap();
+        w.line("b").unwrap();
+        assert_eq!(read(&every), "a\nb\n", "each line reaches the file at once");
+        let batched = tmp.path().join("batched.csv");
+        let mut w = LineFile::new(File::create(&batched).unwrap(), &batched);
+        w.set_flush_interval(Duration::from_secs(3600));
+        w.line("a").unwrap();
+        w.line("b").unwrap();
+        assert_eq!(read(&batched), "", "buffered within the interval");
+        w.flush().unwrap();
+        assert_eq!(read(&batched), "a\nb\n");
+        w.line("c").unwrap();
+        assert_eq!(read(&batched), "a\nb\n");
+        drop(w);
+        assert_eq!(read(&batched), "a\nb\nc\n", "dropping the writer flushes");
+        // An interval that has passed flushes at the next line.
+        let mut w = LineFile::new(
+            OpenOptions::new().append(true).open(&batched).unwrap(),
+            &batched,
+        );
+        w.set_flush_interval(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(30));
+        w.line("d").unwrap();
+        assert_eq!(read(&batched), "a\nb\nc\nd\n");
+    }
 
     #[test]
     fn create_refuses_non_empty_dir() {

@@ -6,20 +6,21 @@
 //! 2. the fluid advances the window with x_k and returns its loads f_k;
 //! 3. the solid advances with f_k and returns x̃_k;
 //! 4. the residual r_k = x̃_k − x_k is measured before any relaxation; if every field passes
-//!    ‖r‖₂ ≤ ε_rel ‖x̃‖₂ (or the absolute floor), both participants `Accept` and x̃_k becomes
-//!    the window's value;
+//!    ‖r‖₂ ≤ ε_rel ‖x̃‖₂ (or the absolute floor), the window is accepted and x̃_k becomes
+//!    its value (over [`RemotePair`] this sends nothing: the participants commit the window
+//!    at their next request);
 //! 5. otherwise the [`Acceleration`] gives x_{k+1} and the loop goes back to 2 with k + 1 (an
 //!    advance with k ≥ 1 starts again from the window's checkpoint, so no separate restore
 //!    request is needed); at the iteration cap the window is an error
 //!    ([`CapPolicy::Strict`]) or accepted and marked unconverged ([`CapPolicy::Lenient`]).
 //!
-//! The explicit scheme is steps 1–3 and `Accept` (its residual is still measured and logged:
+//! The explicit scheme is steps 1–3 and the acceptance (its residual is still measured and logged:
 //! it shows how far the staggered solution is from the coupled one).
 
 use super::convergence::{FieldResidual, measure};
 use super::predictor::History;
 use super::{Acceleration, CapPolicy, CouplingParams, InterfaceLayout, Scheme};
-use crate::protocol::Command;
+use crate::protocol::{ADVANCE_MONITORS, Command, ProtocolError};
 use crate::transport::{CouplerLink, CouplerTransport, TransportError};
 
 /// One coupling window.
@@ -62,14 +63,41 @@ pub trait Partitioned {
 }
 
 /// [`Partitioned`] over a [`CouplerLink`]: two participants in other processes (or threads).
-/// Accept goes to both participants at once; what their `Accept` replies carry
-/// (e.g. forces and a monitored displacement) is kept in [`RemotePair::accepted`].
+/// Every `Advance` reply ends with [`ADVANCE_MONITORS`] monitor values (e.g. forces and a
+/// monitored displacement), which are split off the interface data; those of the iteration
+/// accepted are kept in [`RemotePair::accepted`]. Accepting sends nothing: the participants
+/// commit the window at their next request (protocol version 4), which saves one round trip
+/// to each per window.
 pub struct RemotePair<T: CouplerTransport> {
     /// The link to both participants (also for Setup, Write and Finish).
     pub link: CouplerLink<T>,
     fluid: String,
     solid: String,
+    /// Monitors of the last `Advance` replies `(fluid, solid)`.
+    latest: (Vec<f64>, Vec<f64>),
     accepted: (Vec<f64>, Vec<f64>),
+}
+
+/// Moves the trailing [`ADVANCE_MONITORS`] values of `reply` (an `Advance` reply of
+/// `participant`) into `monitors`.
+fn split_monitors(
+    participant: &str,
+    reply: &mut Vec<f64>,
+    monitors: &mut Vec<f64>,
+) -> Result<(), TransportError> {
+    let m = reply
+        .len()
+        .checked_sub(ADVANCE_MONITORS)
+        .ok_or_else(|| TransportError::Protocol {
+            participant: participant.to_owned(),
+            source: ProtocolError::MissingMonitors {
+                received: reply.len(),
+            },
+        })?;
+    monitors.clear();
+    monitors.extend_from_slice(&reply[m..]);
+    reply.truncate(m);
+    Ok(())
 }
 
 impl<T: CouplerTransport> RemotePair<T> {
@@ -79,6 +107,7 @@ impl<T: CouplerTransport> RemotePair<T> {
             link,
             fluid: fluid.to_owned(),
             solid: solid.to_owned(),
+            latest: (Vec::new(), Vec::new()),
             accepted: (Vec::new(), Vec::new()),
         }
     }
@@ -96,7 +125,8 @@ impl<T: CouplerTransport> RemotePair<T> {
         Ok((f, s))
     }
 
-    /// The payloads `(fluid, solid)` of the last `Accept` replies.
+    /// The monitor values `(fluid, solid)` of the last accepted window (those of its last
+    /// `Advance` replies).
     pub fn accepted(&self) -> (&[f64], &[f64]) {
         (&self.accepted.0, &self.accepted.1)
     }
@@ -124,7 +154,8 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
             dt: window.dt,
             iteration,
         };
-        self.link.call(&self.fluid, &cmd, x, loads).map(|_| ())
+        self.link.call(&self.fluid, &cmd, x, loads)?;
+        split_monitors(&self.fluid, loads, &mut self.latest.0)
     }
 
     fn advance_solid(
@@ -140,15 +171,13 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
             dt: window.dt,
             iteration,
         };
-        self.link
-            .call(&self.solid, &cmd, loads, x_tilde)
-            .map(|_| ())
+        self.link.call(&self.solid, &cmd, loads, x_tilde)?;
+        split_monitors(&self.solid, x_tilde, &mut self.latest.1)
     }
 
-    fn accept(&mut self, window: &Window) -> Result<(), TransportError> {
-        self.accepted = self.both(Command::Accept {
-            window: window.index,
-        })?;
+    /// Keeps the last monitors; the participants commit `_window` at their next request.
+    fn accept(&mut self, _window: &Window) -> Result<(), TransportError> {
+        self.accepted.clone_from(&self.latest);
         Ok(())
     }
 }

@@ -103,6 +103,18 @@ impl DiskCheckpoint for FluidServer {
 }
 
 impl FluidServer {
+    /// Commits the open window: its end kinematics become the next window's start.
+    fn commit_window(&mut self) {
+        self.window_start.close();
+        std::mem::swap(&mut self.start, &mut self.end);
+        self.end = self.start.clone();
+    }
+
+    /// The monitor values `[drag, lift, fluid steps]` of the window as advanced so far.
+    fn push_monitors(&self, output: &mut Vec<f64>) {
+        output.extend_from_slice(&[self.force[0], self.force[1], self.solver.steps() as f64]);
+    }
+
     fn handle(
         &mut self,
         cmd: &Command,
@@ -110,6 +122,9 @@ impl FluidServer {
         output: &mut Vec<f64>,
     ) -> Result<(), HandlerError> {
         let fail = |e: fluid_sph::SphError| HandlerError::solver(e.to_string());
+        if self.window_start.open_other_than(cmd).is_some() {
+            self.commit_window();
+        }
         match *cmd {
             Command::Setup => push_pairs(&self.reference, output),
             Command::Advance {
@@ -155,17 +170,10 @@ impl FluidServer {
                     [a[0] + forces.bodies[b][0], a[1] + forces.bodies[b][1]]
                 });
                 push_pairs(&forces.per_particle, output);
+                self.push_monitors(output);
             }
-            Command::Accept { .. } => {
-                self.window_start.close();
-                std::mem::swap(&mut self.start, &mut self.end);
-                self.end = self.start.clone();
-                output.extend_from_slice(&[
-                    self.force[0],
-                    self.force[1],
-                    self.solver.steps() as f64,
-                ]);
-            }
+            // Committed above (or already, by an earlier request).
+            Command::Accept { .. } => self.push_monitors(output),
             Command::Write { .. } => {
                 fluid_sph::standalone::write_snapshot(
                     &self.solver,

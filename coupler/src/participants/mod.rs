@@ -7,14 +7,19 @@
 //! | command | to the fluid: input → reply | to the solid: input → reply |
 //! |---|---|---|
 //! | `Setup` | – → points `[X₀, Y₀, X₁, Y₁, …]` (2n, material coordinates) | points (2n) → `[dofs]` |
-//! | `Advance` | interface data `[u (2n), v (2n)]` at the window end → window-averaged point forces (2n) | point forces (2n) → `[u (2n), v (2n)]` |
-//! | `Accept` | – → `[drag, lift, fluid steps]` | – → `[u_x(A), u_y(A), Newton iterations]` |
+//! | `Advance` | interface data `[u (2n), v (2n)]` at the window end → window-averaged point forces (2n), then `[drag, lift, fluid steps]` | point forces (2n) → `[u (2n), v (2n)]`, then `[u_x(A), u_y(A), Newton iterations]` |
+//! | `Accept` (optional, see below) | – → `[drag, lift, fluid steps]` | – → `[u_x(A), u_y(A), Newton iterations]` |
 //! | `Write` | – → – (a `.vtp` snapshot) | – → – (a `.vtu` snapshot) |
 //! | `Finish` | – → `[fluid particles, fluid steps]` | – → `[dofs]` |
 //!
 //! Both keep the state at the start of the window (taken at its first `Advance`, iteration 0)
 //! and go back to it, bit for bit, when an `Advance` of the same window with iteration k ≥ 1
-//! arrives: a sub-iteration is one request to each participant.
+//! arrives: a sub-iteration is one request to each participant. The three values after the
+//! interface data of an `Advance` reply are the window's monitors as of that iteration; the
+//! coupler keeps those of the iteration it accepts. The window is committed by the next
+//! request that is not an `Advance` of it ([`WindowStart::open_other_than`]), so a window of
+//! k sub-iterations costs 2k requests (protocol version 4; 2k + 2 with the `Accept` round
+//! trips of version 3).
 //!
 //! Restart (`Save`/`Load`, reply `[bytes written]` / `[]`): every participant implements
 //! [`DiskCheckpoint`] (its state between windows as one serde type) and answers the two
@@ -39,9 +44,10 @@ use serde::de::DeserializeOwned;
 use crate::transport::HandlerError;
 
 /// The state a participant keeps at the start of the window it is advancing, and the
-/// protocol's rule around it (protocol version 3): iteration 0 of a new window saves the
-/// state, iteration k ≥ 1 of the same window goes back to it, `Accept` (or a restart load)
-/// closes the window. Shared by the fluid and the solid servers.
+/// protocol's rule around it (protocol version 4): iteration 0 of a new window saves the
+/// state, iteration k ≥ 1 of the same window goes back to it, and any other request (the next
+/// window's iteration 0, `Accept`, `Write`, `Save`, `Load`, `Finish`) first commits it
+/// ([`Self::open_other_than`]). Shared by the fluid and the solid servers.
 #[derive(Debug)]
 pub struct WindowStart<C>(Option<(u64, C)>);
 
@@ -90,7 +96,18 @@ impl<C> WindowStart<C> {
         }
     }
 
-    /// The window is over (`Accept`) or the state was replaced (restart load).
+    /// The open window, if `cmd` is anything but an `Advance` of it: the window the
+    /// participant must commit (implicit accept) before it handles `cmd`.
+    pub fn open_other_than(&self, cmd: &crate::protocol::Command) -> Option<u64> {
+        use crate::protocol::Command;
+        match (self.0.as_ref(), cmd) {
+            (Some((w, _)), Command::Advance { window, .. }) if window == w => None,
+            (Some((w, _)), _) => Some(*w),
+            (None, _) => None,
+        }
+    }
+
+    /// The window is over (committed) or the state was replaced (restart load).
     pub fn close(&mut self) {
         self.0 = None;
     }
@@ -107,7 +124,8 @@ impl<C> WindowStart<C> {
 }
 
 /// A participant's state between windows on disk (restart). `save_state` is called only
-/// between windows (after `Accept`, before the next `Advance`); `load_state` after `Setup`.
+/// between windows (after the window is committed, before the next `Advance`); `load_state`
+/// after `Setup`.
 /// The state must hold everything the participant's next window depends on (solver state,
 /// the interface kinematics it interpolates from, output counters and series), so that a
 /// resumed run continues bit for bit.

@@ -237,6 +237,12 @@ where
         &self.solid
     }
 
+    /// The monitor values `[u_x(A), u_y(A), solver work]` of the window as advanced so far.
+    fn push_monitors(&self, output: &mut Vec<f64>) {
+        let a = self.solid.point_a();
+        output.extend_from_slice(&[a[0], a[1], self.work_in_window as f64]);
+    }
+
     /// Handles one command (the payloads of the participants table).
     pub fn handle(
         &mut self,
@@ -245,6 +251,10 @@ where
         output: &mut Vec<f64>,
     ) -> Result<(), HandlerError> {
         let fail = |e: S::Error| HandlerError::solver(e.to_string());
+        if self.window_start.open_other_than(cmd).is_some() {
+            // Implicit accept: the state reached is the next window's start.
+            self.window_start.close();
+        }
         match *cmd {
             Command::Setup => {
                 let points = to_pairs(input)?;
@@ -274,12 +284,10 @@ where
                     .map_err(fail)?;
                 push_pairs(&self.kinematics.displacement, output);
                 push_pairs(&self.kinematics.velocity, output);
+                self.push_monitors(output);
             }
-            Command::Accept { .. } => {
-                self.window_start.close();
-                let a = self.solid.point_a();
-                output.extend_from_slice(&[a[0], a[1], self.work_in_window as f64]);
-            }
+            // Committed above (or already, by an earlier request).
+            Command::Accept { .. } => self.push_monitors(output),
             Command::Write { .. } => {
                 if let Some(series) = self.snapshots.as_mut() {
                     self.solid
@@ -325,6 +333,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::protocol::ADVANCE_MONITORS;
     use fluid_sph::total_lagrangian::SphSolidParams;
     use fsi_cases::{Case, bundled_case_path};
     use solid_fem::params::FemParams;
@@ -379,7 +388,7 @@ mod tests {
         server
             .handle(&advance(0, 0.0, dt), &zero, &mut first)
             .unwrap();
-        assert_eq!(first.len(), 4 * n);
+        assert_eq!(first.len(), 4 * n + ADVANCE_MONITORS);
         let err = server
             .handle(&advance(0, 0.0, dt), &zero, &mut out)
             .unwrap_err();
@@ -393,12 +402,22 @@ mod tests {
         server
             .handle(&advance_k(0, 0.0, dt, 2), &zero, &mut again)
             .unwrap();
-        assert_eq!(first, again, "k ≥ 1 restarts the window: bit-identical");
+        // The work monitor counts the window's sub-iterations together.
+        assert_eq!(
+            first[..4 * n],
+            again[..4 * n],
+            "k ≥ 1 restarts the window: bit-identical"
+        );
         let mut accepted = Vec::new();
         server
             .handle(&Command::Accept { window: 0 }, &[], &mut accepted)
             .unwrap();
         assert_eq!(accepted.len(), 3);
+        assert_eq!(
+            accepted[..],
+            again[4 * n..],
+            "Accept replies the last Advance's monitors"
+        );
         let work = accepted[2];
         let err = server
             .handle(&advance(1, 2.0 * dt, dt), &zero, &mut out)
@@ -408,20 +427,27 @@ mod tests {
             .handle(&advance_k(1, dt, dt, 1), &zero, &mut out)
             .unwrap_err();
         assert!(format!("{err:?}").contains("never advanced"), "{err:?}");
+        // Odd windows end with an explicit Accept, even ones are committed by the next
+        // window's Advance (and the last by Finish): the same trajectory either way.
+        let mut monitors = Vec::new();
         for w in 1..windows {
             out.clear();
             server
                 .handle(&advance(w, w as f64 * dt, dt), &zero, &mut out)
                 .unwrap();
-            accepted.clear();
-            server
-                .handle(&Command::Accept { window: w }, &[], &mut accepted)
-                .unwrap();
+            monitors = out.split_off(4 * n);
+            if w % 2 == 1 {
+                accepted.clear();
+                server
+                    .handle(&Command::Accept { window: w }, &[], &mut accepted)
+                    .unwrap();
+                assert_eq!(accepted, monitors);
+            }
         }
         out.clear();
         server.handle(&Command::Finish, &[], &mut out).unwrap();
         assert_eq!(out, vec![server.solid().size() as f64]);
-        (accepted[1], work)
+        (monitors[1], work)
     }
 
     /// Both plates behind the same server: CSM3 from rest for 0.1 s (20 windows of 5 ms),

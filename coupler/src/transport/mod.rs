@@ -243,6 +243,20 @@ pub struct CouplerLink<T: CouplerTransport> {
     case_hash: u64,
     timeouts: ReplyTimeouts,
     states: Vec<Outstanding>,
+    waiting: LinkWaiting,
+}
+
+/// Where the coupler's own time goes on a [`CouplerLink`], over all participants [s]:
+/// `send_s` in sending requests (for iceoryx2 mostly the notification, which wakes the
+/// participant: the kernel's wake-up of a sleeping process on another virtual CPU is paid by
+/// the sender), `wait_s` blocked for replies (the participants' handlers, their wake-ups and
+/// the replies' transfer). The rest of a loop's wall time is the coupler's own work.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinkWaiting {
+    /// Time in [`CouplerLink::start`]'s send [s].
+    pub send_s: f64,
+    /// Time in [`CouplerLink::finish`]'s receive [s].
+    pub wait_s: f64,
 }
 
 impl<T: CouplerTransport> CouplerLink<T> {
@@ -254,6 +268,7 @@ impl<T: CouplerTransport> CouplerLink<T> {
             case_hash,
             timeouts,
             states: Vec::new(),
+            waiting: LinkWaiting::default(),
         }
     }
 
@@ -305,7 +320,9 @@ impl<T: CouplerTransport> CouplerLink<T> {
         let seq = st.next_sequence;
         st.next_sequence += 1;
         let header = Header::request(command, seq, case_hash, input.len());
+        let sending = Instant::now();
         self.transport.send(participant, &header, input)?;
+        self.waiting.send_s += sending.elapsed().as_secs_f64();
         self.state(participant).pending = Some((seq, command.code(), Instant::now()));
         Ok(())
     }
@@ -316,6 +333,11 @@ impl<T: CouplerTransport> CouplerLink<T> {
             .iter()
             .find(|s| s.participant == participant)
             .map_or_else(LinkTiming::default, |s| s.timing)
+    }
+
+    /// The coupler's time in sending and in waiting so far, over all participants.
+    pub fn waiting(&self) -> LinkWaiting {
+        self.waiting
     }
 
     /// Waits for the reply of `participant` to the request sent by [`Self::start`], checks it
@@ -337,7 +359,9 @@ impl<T: CouplerTransport> CouplerLink<T> {
         } else {
             self.timeouts.command
         };
+        let waiting = Instant::now();
         let result = self.transport.receive(participant, timeout, output);
+        self.waiting.wait_s += waiting.elapsed().as_secs_f64();
         let st = self.state(participant);
         st.pending = None;
         let header = result?;
