@@ -768,7 +768,7 @@ fn write_checkpoint<T: crate::transport::CouplerTransport>(
 /// `fluid_busy_s`, `solid_busy_s`: the participants' handler times in the window loop;
 /// `transport_s`: the rest of the loop's wall time `loop_s`, i.e. transport and wake-ups plus
 /// the coupler's own work per window (acceleration, CSV lines): an upper bound of the transport
-/// cost, except that the solid's handlers of the commands sent to both at once (Accept, Write)
+/// cost, except that the solid's handlers of the commands sent to both at once (Write, Save)
 /// overlap the fluid's and are subtracted too, which can only lower it by that (small) handler
 /// time; `coupler_s`: the time outside the loop (start-up: processes, solver set-up, `Setup`,
 /// `Load`; `Finish`); `calls`: requests in the loop; `wall_s`: the run's wall time. The

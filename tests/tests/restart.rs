@@ -128,6 +128,17 @@ fn a_run_killed_after_a_checkpoint_resumes_to_the_same_results_bit_for_bit() {
     let wall = s["timing"]["wall_s"].as_f64().unwrap();
     assert!(before > 0.0 && wall > before, "{s}");
     assert_eq!(s["wall_time_s"], s["timing"]["wall_s"], "{s}");
+    // The coupler's own split (send, wait, work) covers the last segment only: all of the
+    // uninterrupted run's loop, part of the resumed one's.
+    let segment = |s: &serde_json::Value, key: &str| s["timing"]["segment"][key].as_f64().unwrap();
+    let loop_s = |s: &serde_json::Value| s["timing"]["loop_s"].as_f64().unwrap();
+    for run in [&s, &r] {
+        let (send, wait) = (segment(run, "send_s"), segment(run, "reply_wait_s"));
+        assert!(send > 0.0 && wait > 0.0, "{run}");
+        assert!(send + wait <= segment(run, "loop_s"), "{run}");
+    }
+    assert!((segment(&r, "loop_s") - loop_s(&r)).abs() < 0.05, "{r}");
+    assert!(segment(&s, "loop_s") < loop_s(&s), "{s}");
     for f in [
         "probes.csv",
         "coupling.csv",
