@@ -422,8 +422,8 @@ fn couple(
     .map_err(|e| plain(e.into()))?;
     let mut scheme =
         CouplingLoop::new(params, layout, vec![0.0; 4 * n]).map_err(|e| plain(e.into()))?;
-    // The fluid's Accept reply carries [drag, lift, steps], the solid's [u_x(A), u_y(A), Newton
-    // iterations] (participants module docs).
+    // The monitors at the end of the fluid's Advance replies are [drag, lift, steps], the
+    // solid's [u_x(A), u_y(A), Newton iterations] (participants module docs).
     let mut pair = RemotePair::new(link, FLUID, solid.name());
 
     let probes_path = run_dir.file("probes.csv");

@@ -1,7 +1,7 @@
 //! The FEM plate as a coupling participant (server side of the protocol),
 //! `fsi participant solid-fem --serve`: [`super::solid_server`] serving
 //! [`solid_fem::coupling::FemSolid`] (free dofs at `Setup`/`Finish`, Newton iterations of the
-//! window at `Accept`, `.vtu` snapshots, restart files `solid-fem-W.bin`).
+//! window among the monitors that end each `Advance` reply, `.vtu` snapshots, restart files `solid-fem-W.bin`).
 
 use std::path::Path;
 

@@ -1,8 +1,9 @@
 //! The solid side of the coupling protocol, generic over the plate model: any
 //! [`SolidParticipant`] that also says its size, its point A, the work of its last advance and
 //! how to write a snapshot ([`ServedSolid`]) is served with the payloads of the
-//! [participants table](super): `Setup` points → `[size]`, `Advance` forces → `[u, v]`,
-//! `Accept` → `[u_x(A), u_y(A), work]`, `Finish` → `[size]`. The coupler cannot tell two such
+//! [participants table](super): `Setup` points → `[size]`, `Advance` forces → `[u, v]` and the
+//! monitors `[u_x(A), u_y(A), work]` (also the reply of an explicit `Accept`), `Finish` →
+//! `[size]`. The coupler cannot tell two such
 //! solids apart except by their transport name and what `size` and `work` count.
 //!
 //! Implemented for the FEM plate ([`FemSolid`]: size = free dofs, work = Newton iterations)
