@@ -603,10 +603,7 @@ fn couple(
             st.next_window = w + 1;
             st.t = t1;
             st.scheme = scheme.export_state();
-            let flushed = probes
-                .flush()
-                .and_then(|()| coupling_log.flush())
-                .and_then(|()| iteration_log.out.flush());
+            let flushed = flush_logs(&mut probes, &mut coupling_log, &mut iteration_log);
             flushed.map_err(|e| Box::new((e.into(), Some(partial(&scheme, t1)))))?;
             st.probes_len = file_len(&probes_path).map_err(&plain)?;
             st.coupling_len = file_len(&coupling_path).map_err(&plain)?;
@@ -627,10 +624,7 @@ fn couple(
         }
     }
 
-    let flushed = probes
-        .flush()
-        .and_then(|()| coupling_log.flush())
-        .and_then(|()| iteration_log.out.flush());
+    let flushed = flush_logs(&mut probes, &mut coupling_log, &mut iteration_log);
     flushed.map_err(|e| Box::new((e.into(), Some(partial(&scheme, t_reached)))))?;
     // Finish: both report their sizes and flush.
     let (f, s) = pair.both(Command::Finish).map_err(|e| {
@@ -709,6 +703,18 @@ fn couple(
         ));
     }
     Ok(summary)
+}
+
+/// Writes the coupler's buffered log lines to their files (before a checkpoint records
+/// their lengths, and at the end of the loop).
+fn flush_logs(
+    probes: &mut ProbeWriter,
+    coupling_log: &mut CouplingLogWriter,
+    iteration_log: &mut IterationLog,
+) -> Result<(), fsi_reference::RunDirError> {
+    probes.flush()?;
+    coupling_log.flush()?;
+    iteration_log.out.flush()
 }
 
 /// How often the coupler's per-window logs (probes.csv, coupling.csv,

@@ -316,11 +316,6 @@ impl LineFile {
         self.flush_interval = interval;
     }
 
-    /// The file's path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Appends `text` and a newline.
     pub fn line(&mut self, text: &str) -> Result<(), RunDirError> {
         self.out
@@ -340,9 +335,9 @@ impl LineFile {
     }
 }
 
-/// Writer of probes.csv: one row per output interval, flushed after every row (or
-/// at most every interval, [`ProbeWriter::set_flush_interval`]),
-/// values with full precision; refuses NaN/∞ (naming the column and time) and non-increasing times.
+/// Writer of probes.csv: one row per output interval, flushed after every row (or at most
+/// every interval, [`ProbeWriter::set_flush_interval`]), values with full precision; refuses
+/// NaN/∞ (naming the column and time) and non-increasing times.
 #[derive(Debug)]
 pub struct ProbeWriter {
     out: LineFile,
