@@ -26,15 +26,40 @@ pub fn case_path(name: &str) -> PathBuf {
 }
 
 /// The `fsi` executable, built on first use with this test run's profile.
+///
+/// The profile is read off the test binary's own path, `TARGET/<profile dir>/deps/<test>`:
+/// `debug` is the dev profile, `release` the release profile, any other name a custom profile
+/// (`ci`, see the workspace's Cargo.toml), so `cargo test --profile ci` tests an `fsi` built
+/// with the same profile and in the same target directory.
 pub fn fsi_exe() -> PathBuf {
     static EXE: OnceLock<PathBuf> = OnceLock::new();
     EXE.get_or_init(|| {
-        let release = !cfg!(debug_assertions);
+        let test_exe = std::env::current_exe().expect("the test binary knows its own path");
+        let profile_dir = test_exe
+            .parent()
+            .and_then(Path::parent)
+            .expect("test binaries lie in TARGET/<profile>/deps/")
+            .to_path_buf();
+        let profile = profile_dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .expect("the profile directory has a UTF-8 name")
+            .to_string();
+        let target = profile_dir
+            .parent()
+            .expect("the profile directory lies in the target directory");
         let mut cmd = Command::new(env!("CARGO"));
         cmd.args(["build", "--quiet", "-p", "fsi-coupler", "--bin", "fsi"]);
-        if release {
-            cmd.arg("--release");
+        match profile.as_str() {
+            "debug" => {}
+            "release" => {
+                cmd.arg("--release");
+            }
+            custom => {
+                cmd.args(["--profile", custom]);
+            }
         }
+        cmd.arg("--target-dir").arg(target);
         cmd.current_dir(repo_root());
         let out = cmd.output().expect("cargo can be started");
         assert!(
@@ -42,12 +67,7 @@ pub fn fsi_exe() -> PathBuf {
             "building fsi failed:\n{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let target = std::env::var_os("CARGO_TARGET_DIR")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| repo_root().join("target"));
-        target
-            .join(if release { "release" } else { "debug" })
-            .join("fsi")
+        profile_dir.join("fsi")
     })
     .clone()
 }
