@@ -329,7 +329,7 @@ type Failure = Box<(FsiRunError, Option<Summary>)>;
 fn file_len(path: &std::path::Path) -> Result<u64, FsiRunError> {
     std::fs::metadata(path)
         .map(|m| m.len())
-        .map_err(|e| FsiRunError::RunDir(io_error(path, e)))
+        .map_err(|e| FsiRunError::RunDir(io_error("reading the length of", path, e)))
 }
 
 /// The steady-stop test of the case, if any: monitored columns and criterion.
@@ -840,7 +840,7 @@ struct IterationLog {
 
 impl IterationLog {
     fn create(path: &std::path::Path) -> Result<Self, fsi_reference::RunDirError> {
-        let file = std::fs::File::create(path).map_err(|e| io_error(path, e))?;
+        let file = std::fs::File::create(path).map_err(|e| io_error("creating", path, e))?;
         let mut log = Self {
             out: fsi_reference::LineFile::new(file, path),
         };
@@ -875,9 +875,14 @@ impl IterationLog {
     }
 }
 
-fn io_error(path: &std::path::Path, e: std::io::Error) -> fsi_reference::RunDirError {
+/// A run-directory I/O error: `action` (a present participle, "creating") failed on `path`.
+fn io_error(
+    action: &'static str,
+    path: &std::path::Path,
+    e: std::io::Error,
+) -> fsi_reference::RunDirError {
     fsi_reference::RunDirError::Io {
-        action: "writing",
+        action,
         path: path.to_path_buf(),
         source: e,
     }
