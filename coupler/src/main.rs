@@ -60,7 +60,7 @@ enum Command {
 struct RunArgs {
     /// The case file (default: cases/fsi2.toml).
     case: Option<PathBuf>,
-    /// The run directory (default: runs/<case>-<UTC time>/).
+    /// The run directory (default: `runs/<case>-<UTC time>/`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Override a case value, e.g. `--set run.end_time=1` (repeatable).

@@ -21,7 +21,7 @@
 //!   cost on a shared machine; wall time follows the other jobs' load), one panel per error
 //!   metric, the Pareto front of each drawn as a line.
 //!
-//! The errors are the report's ([`fsi_reference::report`]): the last full period of the run's
+//! The errors are the report's ([`fsi_reference::report()`]): the last full period of the run's
 //! probes compared with the Featflow table, as summary.json's `reference.*.rel_error`.
 
 use std::path::{Path, PathBuf};

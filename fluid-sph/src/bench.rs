@@ -63,7 +63,7 @@ pub struct BenchResult {
 /// cheaper than it is once the lattice has gone (fluid-sph/docs/benchmark.md, session 10).
 pub const DEFAULT_WARMUP_STEPS: usize = 200;
 
-/// Options of [`bench`].
+/// Options of [`bench()`].
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
     /// Particle spacings [m] (default 0.01, 0.005, 0.0025: about 10k, 40k, 160k particles).

@@ -522,7 +522,7 @@ impl<K: Kernel> View<'_, K> {
     /// (`ShiftingParams::velocity_correction`; a pass of its own, run only with it):
     /// (∇u)_i = b_i Σ_j V_j (u_j − u_i) ⊗ ∇_iW_ij, stored as [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y],
     /// where a dummy neighbour k carries the no-slip velocity of the viscous term
-    /// (u_k − u_i = −(the jump of [`Self::no_slip_jump`]); nothing with free slip) and
+    /// (u_k − u_i = −(the no-slip jump of the dummy particles); nothing with free slip) and
     /// b_i = 2/(−Σ_j V_j g_ij r_ij²) over fluid and dummy neighbours is the first-moment
     /// normalisation (always applied here, so that a linear field is differentiated exactly on
     /// the lattice). Zero for buffer particles.

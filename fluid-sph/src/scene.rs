@@ -72,7 +72,7 @@ pub struct Scene {
     pub box_origin: [f64; 2],
     /// Extent of the particle box [m].
     pub box_extent: [f64; 2],
-    /// Periodic in x with period box_extent[0].
+    /// Periodic in x with period `box_extent[0]`.
     pub periodic_x: bool,
     /// Moving particles: positions [m].
     pub pos: Vec<[f64; 2]>,
@@ -175,7 +175,7 @@ impl Scene {
     /// Fluid at rest between two concentric cylinders of radii `r1` < `r2` (a Couette cell),
     /// centred in the particle box, for tests of curved no-slip walls: the fluid on the
     /// lattice where both walls are at least Δx/2 away, the walls as rings of boundary
-    /// particles ([`Self::push_rings`]: the inner one inside r1, as the channel's cylinder, the
+    /// particles (the inner one inside r1, as the channel's cylinder, the
     /// outer one outside r2), bodies `"outer"` (index 0) and `"inner"` (1), the `driven` one
     /// [`BodyMotion::Driven`], the other fixed, both with their force tracked.
     pub fn annulus(

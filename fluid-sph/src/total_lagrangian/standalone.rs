@@ -369,7 +369,7 @@ fn probe_row(t: f64, a: [f64; 2]) -> ProbeRow {
     }
 }
 
-/// Mean ± amplitude [frequency] over the last full period.
+/// Mean ± amplitude \[frequency\] over the last full period.
 pub fn measure_periodic(t: &[f64], y: &[f64]) -> Result<Measured, AnalysisError> {
     let ts = TimeSeries::new(t.to_vec(), y.to_vec())?;
     let p = last_full_period(&ts, &PeriodOptions::default())?;
