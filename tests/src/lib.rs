@@ -27,9 +27,9 @@ pub fn case_path(name: &str) -> PathBuf {
 
 /// The `fsi` executable, built on first use with this test run's profile.
 ///
-/// The profile is read off the test binary's own path, `TARGET/<profile dir>/deps/<test>`:
-/// `debug` is the dev profile, `release` the release profile, any other name a custom profile
-/// (`ci`, see the workspace's Cargo.toml), so `cargo test --profile ci` tests an `fsi` built
+/// The profile is read off the test binary's own path, `TARGET/<profile dir>/deps/<test>`
+/// (`debug` is the dev profile, any other directory the profile of its name, such as `release`
+/// or `ci`, see the workspace's Cargo.toml), so `cargo test --profile ci` tests an `fsi` built
 /// with the same profile and in the same target directory.
 pub fn fsi_exe() -> PathBuf {
     static EXE: OnceLock<PathBuf> = OnceLock::new();
@@ -48,18 +48,13 @@ pub fn fsi_exe() -> PathBuf {
         let target = profile_dir
             .parent()
             .expect("the profile directory lies in the target directory");
+        // Every profile builds into the directory of its name, except the dev profile (`debug`).
+        let profile = if profile == "debug" { "dev" } else { &profile };
         let mut cmd = Command::new(env!("CARGO"));
         cmd.args(["build", "--quiet", "-p", "fsi-coupler", "--bin", "fsi"]);
-        match profile.as_str() {
-            "debug" => {}
-            "release" => {
-                cmd.arg("--release");
-            }
-            custom => {
-                cmd.args(["--profile", custom]);
-            }
-        }
-        cmd.arg("--target-dir").arg(target);
+        cmd.args(["--profile", profile])
+            .arg("--target-dir")
+            .arg(target);
         cmd.current_dir(repo_root());
         let out = cmd.output().expect("cargo can be started");
         assert!(

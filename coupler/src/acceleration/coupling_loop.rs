@@ -2,7 +2,8 @@
 //!
 //! Per window [t, t + Δt]:
 //!
-//! 1. x₀ from the [`Predictor`](super::Predictor) (last converged interface data, or a linear extrapolation);
+//! 1. x₀ from the [`Predictor`](super::Predictor) (last converged interface data, or a linear
+//!    extrapolation);
 //! 2. the fluid advances the window with x_k and returns its loads f_k;
 //! 3. the solid advances with f_k and returns x̃_k;
 //! 4. the residual r_k = x̃_k − x_k is measured before any relaxation; if every field passes
