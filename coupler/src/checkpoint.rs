@@ -20,7 +20,7 @@
 
 pub use fsi_reference::restart::{
     CHECKPOINT_DIR, CheckpointError, FORMAT_VERSION, FileHeader, copy_with_header, decode, dir,
-    encode, read_file, write_atomic, write_file,
+    encode, read_file, read_header, restamp, write_atomic, write_file,
 };
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};

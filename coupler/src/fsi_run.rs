@@ -294,7 +294,7 @@ pub fn run_coupled(
 }
 
 /// The writer name of the coupler's restart file.
-const COUPLER: &str = "coupler";
+pub(crate) const COUPLER: &str = "coupler";
 
 /// The coupler's restart state: everything the next window and the outputs depend on.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]

@@ -8,11 +8,14 @@
 //! * [`participants`]: the FEM plate and the SPH fluid as protocol servers.
 //! * [`fsi_run`]: the coupler's driver of a coupled run.
 //! * [`checkpoint`]: restart files (container, atomic writes, generations).
+//! * [`extend`]: a run continued in place past its end time (`fsi run --resume … --set
+//!   run.end_time=T`).
 //! * [`fork`]: a new run from another run's checkpoint with changed coupling settings.
 //! * [`sweep`]: `fsi sweep`, a grid of settings run point by point, table and Pareto plot.
 //! * [`signals`]: SIGINT/SIGTERM → stop after the current window with a checkpoint.
 pub mod acceleration;
 pub mod checkpoint;
+pub mod extend;
 pub mod fork;
 pub mod fsi_run;
 pub mod launch;

@@ -73,8 +73,9 @@ struct RunArgs {
     #[arg(long)]
     threads: Option<usize>,
     /// Continue the coupled run in RUN_DIR from its last checkpoint (RUN_DIR/checkpoint/),
-    /// in place, with the case as run (RUN_DIR/case.toml).
-    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "set", "solid"])]
+    /// in place, with the case as run (RUN_DIR/case.toml); with `--set run.end_time=T` (the
+    /// only key it takes) past the end time it was started with.
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "solid"])]
     resume: Option<PathBuf>,
     /// Start a NEW run (--out) from RUN_DIR's last checkpoint with changed coupling.* or
     /// run.end_time/output settings (the case: CASE, default RUN_DIR/case.toml, with --set).
@@ -253,7 +254,7 @@ fn report(run_dir: &Path, steady_from: Option<f64>) -> Result<ExitCode> {
 fn run(args: RunArgs) -> Result<ExitCode> {
     let stop = fsi_coupler::signals::stop_flag().context("cannot install the signal handlers")?;
     if let Some(dir) = &args.resume {
-        return resume(dir, args.threads, stop);
+        return resume(dir, &args.set, args.threads, stop);
     }
     if let Some(parent) = &args.fork_from {
         return fork(parent, &args, stop);
@@ -470,17 +471,39 @@ fn coupled(
     Ok(ExitCode::SUCCESS)
 }
 
-/// `fsi run --resume RUN_DIR`: continues a coupled run from its last checkpoint.
+/// `fsi run --resume RUN_DIR [--set run.end_time=T]`: continues a coupled or fluid-only run
+/// from its last checkpoint (with a later end time: [`fsi_coupler::extend`]).
 fn resume(
     dir: &Path,
+    set: &[String],
     threads: Option<usize>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> Result<ExitCode> {
     let run_dir = fsi_reference::RunDir::open(dir)
         .with_context(|| format!("cannot resume: no run directory {}", dir.display()))?;
     let case_file = run_dir.file("case.toml");
-    let case =
+    let mut case =
         load_case(&case_file, &[]).with_context(|| format!("cannot resume {}", dir.display()))?;
+    if !set.is_empty() {
+        let extended = load_case(&case_file, set)
+            .with_context(|| format!("cannot resume {}", dir.display()))?;
+        let changes = fsi_coupler::extend::extend(&run_dir, &case, &extended)
+            .with_context(|| format!("cannot resume {}", dir.display()))?;
+        if !changes.is_empty() {
+            let what = changes
+                .iter()
+                .map(|c| format!("{} {} -> {}", c.key, c.from, c.to))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let line = format!("extended from its last checkpoint: {what}");
+            eprintln!("fsi: {}: {line}", dir.display());
+            run_dir
+                .log_writer()
+                .and_then(|mut log| log.from("fsi", &line))
+                .with_context(|| format!("cannot write the log of {}", dir.display()))?;
+        }
+        case = extended;
+    }
     let scene = case.derived().scene;
     if scene.fluid && !scene.solid {
         let file = fluid_sph::standalone::restart_file(dir);

@@ -188,6 +188,50 @@ pub fn copy_with_header(
     write_atomic(dst, &out)
 }
 
+/// Reads the container header of the restart file `path` (magic, version, lengths and
+/// checksum checked; the payload is not decoded).
+pub fn read_header(path: &Path) -> Result<FileHeader, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(io_error("reading", path))?;
+    decode_raw(path, &bytes).map(|(header, _)| header)
+}
+
+/// Re-stamps the restart file `path`, written by `writer` for the case with hash `from`, with
+/// the case hash `to`, in place and atomically, the payload unchanged: a run continued past
+/// its end time (`fsi run --resume RUN_DIR --set run.end_time=T`) keeps its saved state under
+/// the hash of its extended case. A file that already carries `to` is left as it is, so an
+/// extension stopped half-way can be repeated. Returns the header as it now is.
+pub fn restamp(
+    path: &Path,
+    writer: &str,
+    from: u64,
+    to: u64,
+) -> Result<FileHeader, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(io_error("reading", path))?;
+    let (old, payload) = decode_raw(path, &bytes)?;
+    if old.writer != writer {
+        return Err(CheckpointError::Mismatch {
+            path: path.to_path_buf(),
+            what: format!("written by `{}`, expected `{writer}`", old.writer),
+        });
+    }
+    if old.case_hash == to {
+        return Ok(old);
+    }
+    if old.case_hash != from {
+        return Err(CheckpointError::CaseChanged {
+            path: path.to_path_buf(),
+            found: old.case_hash,
+            expected: from,
+        });
+    }
+    let header = FileHeader {
+        case_hash: to,
+        ..old
+    };
+    write_atomic(path, &encode_raw(&header, payload))?;
+    Ok(header)
+}
+
 fn encode_raw(header: &FileHeader, payload: &[u8]) -> Vec<u8> {
     let name = header.writer.as_bytes();
     let mut out = Vec::with_capacity(HEADER_LEN + name.len() + payload.len());
@@ -359,6 +403,39 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
+    }
+
+    #[test]
+    fn restamp_changes_only_the_case_hash_and_can_be_repeated() {
+        let d = tmp("restamp");
+        let p = d.join("a.bin");
+        write_file(&p, &header(), &sample()).unwrap();
+        // Wrong writer or wrong old hash: refused, the file untouched.
+        let before = std::fs::read(&p).unwrap();
+        assert!(matches!(
+            restamp(&p, "fluid-sph", 0xfeed, 0xbeef),
+            Err(CheckpointError::Mismatch { .. })
+        ));
+        assert!(matches!(
+            restamp(&p, "solid-fem", 0xdead, 0xbeef),
+            Err(CheckpointError::CaseChanged { found: 0xfeed, .. })
+        ));
+        assert_eq!(std::fs::read(&p).unwrap(), before);
+        let h = restamp(&p, "solid-fem", 0xfeed, 0xbeef).unwrap();
+        assert_eq!(
+            h,
+            FileHeader {
+                case_hash: 0xbeef,
+                ..header()
+            }
+        );
+        assert_eq!(read_header(&p).unwrap(), h);
+        let (_, state): (_, State) = read_file(&p, "solid-fem", 0xbeef).unwrap();
+        assert_eq!(format!("{state:?}"), format!("{:?}", sample()));
+        // Again (an extension repeated after a stop half-way): nothing to do.
+        let after = std::fs::read(&p).unwrap();
+        assert_eq!(restamp(&p, "solid-fem", 0xfeed, 0xbeef).unwrap(), h);
+        assert_eq!(std::fs::read(&p).unwrap(), after);
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //! `fsi run --resume` ends with the same probes, coupling log and snapshots as an
 //! uninterrupted run, bit for bit (same thread count: the fluid is deterministic for a given
 //! number of threads); a changed case or a damaged checkpoint is refused with a message that
-//! names the file.
+//! names the file; a finished run resumed with a later `run.end_time` ends as a run made to
+//! that time from the start.
 //!
 //! Coarse FSI3 (Δx = 0.01, window 5e-4 s), 24 windows, one thread per participant.
 
@@ -33,6 +34,14 @@ fn run_args(out: &Path) -> Vec<String> {
         args.push("--set".into());
         args.push(s.into());
     }
+    args
+}
+
+/// [`run_args`] with another end time (the last `--set` of a key wins).
+fn run_args_to(out: &Path, end_time: &str) -> Vec<String> {
+    let mut args = run_args(out);
+    args.push("--set".into());
+    args.push(format!("run.end_time={end_time}"));
     args
 }
 
@@ -251,4 +260,90 @@ fn a_changed_case_or_a_damaged_checkpoint_is_refused_naming_the_file() {
         &|d| std::fs::remove_dir_all(d.join("checkpoint")).unwrap(),
         &["coupler.bin"],
     );
+}
+
+#[test]
+fn a_finished_run_resumed_with_a_later_end_time_ends_as_a_run_made_to_that_time() {
+    let dir = scratch_dir("restart-extend");
+    let reference = dir.join("reference");
+    run_full(&reference);
+
+    // 15 windows: the last checkpoint is at window 12 (t = 0.006 s), so the resume also cuts
+    // off the three windows logged after it.
+    let short = dir.join("short");
+    let args = run_args_to(&short, "0.0075");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run_fsi(&args, LIMIT);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(read_summary(&short)["coupling"]["windows"], 15);
+    assert_eq!(rows(&short.join("probes.csv")), 15);
+
+    // Refused, and nothing touched: another key, an end time before the checkpoint.
+    let case_before = bytes(short.join("case.toml"));
+    let checkpoint_before = bytes(short.join("checkpoint/coupler.bin"));
+    let short_s = short.to_str().unwrap();
+    for (set, fragments) in [
+        (
+            "coupling.rel_tol=0.001",
+            &["`coupling.rel_tol`", "only change run.end_time"][..],
+        ),
+        (
+            "run.end_time=0.005",
+            &["t = 0.006 s", "checkpoint/coupler.bin", "must be later"][..],
+        ),
+    ] {
+        let o = run_fsi(&["run", "--resume", short_s, "--set", set], LIMIT);
+        let t = text(&o);
+        assert!(!o.status.success(), "{set}: resumed anyway:\n{t}");
+        for f in fragments {
+            assert!(t.contains(f), "{set}: {f:?} not in:\n{t}");
+        }
+        assert!(bytes(short.join("case.toml")) == case_before, "{set}");
+        assert!(
+            bytes(short.join("checkpoint/coupler.bin")) == checkpoint_before,
+            "{set}"
+        );
+    }
+
+    let o = run_fsi(
+        &[
+            "run",
+            "--resume",
+            short_s,
+            "--threads",
+            "1",
+            "--set",
+            "run.end_time=0.012",
+        ],
+        LIMIT,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("run.end_time 0.0075 -> 0.012"),
+        "{}",
+        text(&o)
+    );
+    let s = read_summary(&short);
+    assert_eq!(s["status"], "ok", "{s}");
+    assert_eq!(s["restart"]["resumed"], 1, "{s}");
+    assert_eq!(s["coupling"]["windows"], 24, "{s}");
+    // The case as run is now the reference's, and so is everything the run wrote.
+    for f in [
+        "case.toml",
+        "probes.csv",
+        "coupling.csv",
+        "coupling_iterations.csv",
+        "vtk/fluid.pvd",
+        "vtk/plate.pvd",
+        "vtk/fluid_000005.vtp",
+        "vtk/plate_000005.vtu",
+    ] {
+        assert!(
+            bytes(short.join(f)) == bytes(reference.join(f)),
+            "{f} differs from the run made to 0.012 s"
+        );
+    }
+    let log = String::from_utf8_lossy(&bytes(short.join("log.txt"))).into_owned();
+    assert!(log.contains("[fsi] extended from its last checkpoint: run.end_time 0.0075 -> 0.012"));
+    wait_no_process_left(&short);
 }
