@@ -130,6 +130,8 @@
 //! case, which also requires `[coupling]`. A rigid plate is a fixed wall; `[solid]` and
 //! `[coupling]` are then ignored (so `--set plate.model=rigid` turns FSI3 into a CFD run).
 
+#![warn(missing_docs)]
+
 mod derived;
 mod describe;
 mod error;

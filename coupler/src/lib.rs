@@ -13,6 +13,9 @@
 //! * [`fork`]: a new run from another run's checkpoint with changed coupling settings.
 //! * [`sweep`]: `fsi sweep`, a grid of settings run point by point, table and Pareto plot.
 //! * [`signals`]: SIGINT/SIGTERM → stop after the current window with a checkpoint.
+
+#![warn(missing_docs)]
+
 pub mod acceleration;
 pub mod checkpoint;
 pub mod extend;

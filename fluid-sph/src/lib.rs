@@ -14,6 +14,8 @@
 //!
 //! Every numerical knob is in [`params::FluidParams`].
 
+#![warn(missing_docs)]
+
 pub mod awake_workers;
 pub mod bench;
 pub mod cell_list;

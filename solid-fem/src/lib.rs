@@ -19,6 +19,7 @@
 //! Every knob is in [`params`]; errors are in [`error`].
 
 // Index loops mirror the index notation of the formulas (K_(ai)(bk), Σ_a N_a u_a).
+#![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 
 pub mod assembly;

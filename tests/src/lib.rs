@@ -5,6 +5,8 @@
 //! `CARGO_BIN_EXE_*` for binaries of the same package, so [`fsi_exe`] builds the coupler's binary
 //! with the same cargo and profile as the test run (a no-op when it is up to date).
 
+#![warn(missing_docs)]
+
 pub mod finite;
 
 use std::path::{Path, PathBuf};
