@@ -72,9 +72,9 @@ struct RunArgs {
     /// Worker threads per participant (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Continue the coupled run in RUN_DIR from its last checkpoint (RUN_DIR/checkpoint/),
-    /// in place, with the case as run (RUN_DIR/case.toml); with `--set run.end_time=T` (the
-    /// only key it takes) past the end time it was started with.
+    /// Continue the coupled or fluid-only run in RUN_DIR from its last checkpoint
+    /// (RUN_DIR/checkpoint/), in place, with the case as run (RUN_DIR/case.toml); with
+    /// `--set run.end_time=T` (the only key it takes) past the end time it was started with.
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "solid"])]
     resume: Option<PathBuf>,
     /// Start a NEW run (--out) from RUN_DIR's last checkpoint with changed coupling.* or
