@@ -253,6 +253,16 @@ fn stale_resources_of_a_killed_run_are_harmless_and_cleaned() {
         left.iter().any(|f| f.starts_with("/dev/shm/")),
         "a SIGKILLed run leaves shared memory behind: {left:?}"
     );
+    // Too young to be told from a run that is creating its nodes right now: left alone.
+    let report = fsi_coupler::transport::ipc::cleanup_stale_runs(
+        &IpcSettings::default(),
+        None,
+        Duration::from_secs(3600),
+    )
+    .unwrap();
+    assert!(!report.stale_runs.contains(&stale.prefix()), "{report:?}");
+    assert!(report.young_runs >= 1, "{report:?}");
+    assert_eq!(files_with_prefix(&stale.prefix()), left);
 
     // A new run with the same participant name works while the stale files are there.
     let run = RunId::generate();
@@ -611,4 +621,32 @@ fn participant_ends_when_the_coupler_is_sigkilled() {
     );
     assert!(delay < Duration::from_secs(10), "{delay:?}");
     eprintln!("participant saw the coupler gone {delay:?} after Setup (kill at 0.3 s): {result:?}");
+}
+
+/// The start-up cleanup of one run leaves alone the node directory that another run's node
+/// has just made. iceoryx2 creates a node's details file in two steps, the directory
+/// `ROOT/nodes/<node id>/` and then the file in it; until session 27 the cleanup removed every
+/// empty per-node directory it had listed, so a node caught between the two steps failed
+/// with `node creation: InternalError`. (A loop of 1 567 node creations beside 113 cleanups
+/// did not hit that window in 30 s on the idle machine; this test makes the state itself.)
+#[test]
+fn cleanup_keeps_a_node_directory_that_was_just_made() {
+    let nodes = std::path::PathBuf::from("/tmp/iceoryx2/nodes");
+    std::fs::create_dir_all(&nodes).unwrap();
+    // Not a node id (iceoryx2's listing skips names that are not numbers).
+    let fresh = nodes.join(format!("fsi-test-fresh-{}", std::process::id()));
+    std::fs::create_dir(&fresh).unwrap();
+    let report = fsi_coupler::transport::ipc::cleanup_stale_runs(
+        &IpcSettings::default(),
+        None,
+        Duration::from_secs(60),
+    );
+    let kept = fresh.is_dir();
+    let _ = std::fs::remove_dir(&fresh);
+    report.unwrap();
+    assert!(
+        kept,
+        "the cleanup removed {}, made a moment before",
+        fresh.display()
+    );
 }

@@ -909,6 +909,9 @@ pub struct CleanupReport {
     pub files_removed: usize,
     /// Run prefixes skipped because a node of theirs is alive (a concurrent run).
     pub live_runs: usize,
+    /// Run prefixes skipped because a file of theirs is younger than the age limit (a run
+    /// starting now, or one that ended moments ago).
+    pub young_runs: usize,
 }
 
 fn prefix_of(file_name: &str) -> Option<&str> {
@@ -945,11 +948,18 @@ fn resource_dirs(settings: &IpcSettings) -> Vec<PathBuf> {
 
 /// Removes what crashed (or merely finished) earlier runs left in shared memory and in the
 /// iceoryx2 root: for every run prefix `fsi_<id>_` found there, other than `keep`'s, whose
-/// nodes are all dead or gone, iceoryx2's own dead-node cleanup runs under that prefix, and
-/// then the files of the prefix that are older than `min_age` are deleted (what iceoryx2
-/// leaves on purpose, like the `global_mgmt` file, or after a failed cleanup). Runs with a
-/// live node are left alone, so this is safe while other runs are going on. A new run works
-/// without this call (its prefix differs); the call only keeps `/dev/shm` from filling up.
+/// files are all older than `min_age` and whose nodes are all dead or gone, iceoryx2's own
+/// dead-node cleanup runs under that prefix, and then the prefix's files are deleted (what
+/// iceoryx2 leaves on purpose, like the `global_mgmt` file, or after a failed cleanup). Runs
+/// with a live node are left alone, and so are runs with a file younger than `min_age`: a run
+/// that is creating its nodes at this moment has neither a live node nor old files, and
+/// listing or cleaning its half-made nodes (or removing a node directory it has just made)
+/// makes its node creation fail (most likely what stopped one coupled test run in session 27
+/// with `iceoryx2 failure for coupler in node creation: InternalError`, ten coupled runs
+/// starting together beside a long run). So this is safe while
+/// other runs start or go on. A new run works without this call (its prefix differs); the call
+/// only keeps `/dev/shm` from filling up, and a run that crashed less than `min_age` ago is
+/// cleaned by a later call.
 pub fn cleanup_stale_runs(
     settings: &IpcSettings,
     keep: Option<&RunId>,
@@ -957,23 +967,40 @@ pub fn cleanup_stale_runs(
 ) -> Result<CleanupReport, TransportError> {
     let keep = keep.map(RunId::prefix);
     let dirs = resource_dirs(settings);
-    let mut prefixes: Vec<String> = Vec::new();
+    let now = SystemTime::now();
+    let age = |m: std::io::Result<std::fs::Metadata>| {
+        // A file whose time cannot be read counts as new (it is left alone).
+        m.and_then(|m| m.modified()).map_or(Duration::ZERO, |t| {
+            now.duration_since(t).unwrap_or_default()
+        })
+    };
+    // Every prefix with the age of its newest file.
+    let mut prefixes: Vec<(String, Duration)> = Vec::new();
     for dir in &dirs {
         let Ok(entries) = std::fs::read_dir(dir) else {
             continue;
         };
         for entry in entries.flatten() {
             let name = entry.file_name();
-            if let Some(p) = name.to_str().and_then(prefix_of)
-                && Some(p) != keep.as_deref()
-                && !prefixes.iter().any(|q| q == p)
-            {
-                prefixes.push(p.to_owned());
+            let Some(p) = name.to_str().and_then(prefix_of) else {
+                continue;
+            };
+            if Some(p) == keep.as_deref() {
+                continue;
+            }
+            let a = age(entry.metadata());
+            match prefixes.iter_mut().find(|(q, _)| q == p) {
+                Some((_, newest)) => *newest = (*newest).min(a),
+                None => prefixes.push((p.to_owned(), a)),
             }
         }
     }
     let mut report = CleanupReport::default();
-    for prefix in prefixes {
+    for (prefix, newest) in prefixes {
+        if newest < min_age {
+            report.young_runs += 1;
+            continue;
+        }
         let cfg = run_config(&prefix, settings)?;
         let mut alive = 0usize;
         let mut dead = Vec::new();
@@ -996,7 +1023,6 @@ pub fn cleanup_stale_runs(
                 Err(_) => report.dead_nodes_failed += 1,
             }
         }
-        let now = SystemTime::now();
         for dir in &dirs {
             let Ok(entries) = std::fs::read_dir(dir) else {
                 continue;
@@ -1006,10 +1032,7 @@ pub fn cleanup_stale_runs(
                     .file_name()
                     .to_str()
                     .is_some_and(|n| n.starts_with(prefix.as_str()));
-                let old_enough = entry
-                    .metadata()
-                    .and_then(|m| m.modified())
-                    .is_ok_and(|t| now.duration_since(t).unwrap_or_default() >= min_age);
+                let old_enough = age(entry.metadata()) >= min_age;
                 let is_file = entry.file_type().is_ok_and(|t| !t.is_dir());
                 if is_ours && old_enough && is_file && std::fs::remove_file(entry.path()).is_ok() {
                     report.files_removed += 1;
@@ -1018,12 +1041,15 @@ pub fn cleanup_stale_runs(
         }
         report.stale_runs.push(prefix);
     }
-    // Per-node directories emptied by the cleanup.
+    // Per-node directories emptied by the cleanup; not one that a starting run has just made
+    // and not yet filled (its time is its last change).
     for dir in dirs
         .iter()
         .filter(|d| d.parent().is_some_and(|p| p.ends_with("nodes")))
     {
-        let _ = std::fs::remove_dir(dir);
+        if age(std::fs::metadata(dir)) >= min_age {
+            let _ = std::fs::remove_dir(dir);
+        }
     }
     Ok(report)
 }
