@@ -23,7 +23,9 @@
 //! Stale resources of a dead node are removed as soon as it is found.
 //!
 //! Crashed earlier runs: their segments carry their own prefix, so they cannot disturb a new
-//! run; [`cleanup_stale_runs`] removes them (iceoryx2's dead-node cleanup, prefix by prefix).
+//! run; [`cleanup_stale_runs`] removes them (iceoryx2's dead-node cleanup, prefix by prefix),
+//! and only those whose files are all older than its age limit (every `fsi run` calls it at
+//! its start with 60 s), so that it never touches a run that is starting beside it.
 //!
 //! Signals: with [`IpcSettings::handle_termination_signals`] (default) iceoryx2 installs
 //! SIGINT/SIGTERM handlers (a participant at its creation, before it can receive a request)
