@@ -103,17 +103,14 @@ pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<Vec<Change>, E
         return Ok(changes);
     }
     let (from, to) = (old.hash(), new.hash());
-    let files = generation(dir, old)?;
-    // The time of the state, from the file that names the generation (the first).
-    let (first, _) = &files[0];
-    let t = checkpoint::read_header(first)?.t;
+    let (files, t) = generation(dir, old)?;
     let end_time = new.run.end_time;
     if end_time <= t {
         return Err(ExtendError::EndNotAfterCheckpoint {
             run_dir: dir.to_path_buf(),
             end_time,
             t,
-            path: first.clone(),
+            path: files[0].0.clone(),
         });
     }
     // The participants' files first and the one naming the generation last, then case.toml:
@@ -126,9 +123,10 @@ pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<Vec<Change>, E
     Ok(changes)
 }
 
-/// The restart files of `dir`'s last checkpoint with their writers; the first names the
-/// generation (a coupled run's `coupler.bin`, a fluid-only run's single restart file).
-fn generation(dir: &Path, case: &Case) -> Result<Vec<(PathBuf, String)>, ExtendError> {
+/// The restart files of `dir`'s last checkpoint with their writers, and the checkpoint's time
+/// [s]; the first file names the generation (a coupled run's `coupler.bin`, a fluid-only
+/// run's single restart file).
+fn generation(dir: &Path, case: &Case) -> Result<(Vec<(PathBuf, String)>, f64), ExtendError> {
     let scene = case.derived().scene;
     let missing = |path: PathBuf, why| ExtendError::NoCheckpoint {
         run_dir: dir.to_path_buf(),
@@ -153,7 +151,7 @@ fn generation(dir: &Path, case: &Case) -> Result<Vec<(PathBuf, String)>, ExtendE
                 name.to_owned(),
             ));
         }
-        Ok(files)
+        Ok((files, header.t))
     } else if scene.fluid {
         let file = fluid_sph::standalone::restart_file(dir);
         if !file.is_file() {
@@ -162,7 +160,11 @@ fn generation(dir: &Path, case: &Case) -> Result<Vec<(PathBuf, String)>, ExtendE
                 "a fluid-only run writes one every run.checkpoint_interval and when interrupted",
             ));
         }
-        Ok(vec![(file, fluid_sph::standalone::PARTICIPANT.to_owned())])
+        let t = checkpoint::read_header(&file)?.t;
+        Ok((
+            vec![(file, fluid_sph::standalone::PARTICIPANT.to_owned())],
+            t,
+        ))
     } else {
         Err(missing(
             checkpoint::dir(dir),

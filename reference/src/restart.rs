@@ -171,19 +171,7 @@ pub fn copy_with_header(
 ) -> Result<u64, CheckpointError> {
     let bytes = std::fs::read(src).map_err(io_error("reading", src))?;
     let (old, payload) = decode_raw(src, &bytes)?;
-    if old.writer != header.writer {
-        return Err(CheckpointError::Mismatch {
-            path: src.to_path_buf(),
-            what: format!("written by `{}`, expected `{}`", old.writer, header.writer),
-        });
-    }
-    if old.case_hash != case_hash {
-        return Err(CheckpointError::CaseChanged {
-            path: src.to_path_buf(),
-            found: old.case_hash,
-            expected: case_hash,
-        });
-    }
+    check_origin(src, &old, &header.writer, case_hash)?;
     let out = encode_raw(header, payload);
     write_atomic(dst, &out)
 }
@@ -208,28 +196,40 @@ pub fn restamp(
 ) -> Result<FileHeader, CheckpointError> {
     let bytes = std::fs::read(path).map_err(io_error("reading", path))?;
     let (old, payload) = decode_raw(path, &bytes)?;
-    if old.writer != writer {
-        return Err(CheckpointError::Mismatch {
-            path: path.to_path_buf(),
-            what: format!("written by `{}`, expected `{writer}`", old.writer),
-        });
-    }
-    if old.case_hash == to {
+    if old.writer == writer && old.case_hash == to {
         return Ok(old);
     }
-    if old.case_hash != from {
-        return Err(CheckpointError::CaseChanged {
-            path: path.to_path_buf(),
-            found: old.case_hash,
-            expected: from,
-        });
-    }
+    check_origin(path, &old, writer, from)?;
     let header = FileHeader {
         case_hash: to,
         ..old
     };
     write_atomic(path, &encode_raw(&header, payload))?;
     Ok(header)
+}
+
+/// Checks that the file `path` with header `header` was written by `writer` for the case with
+/// hash `case_hash`.
+fn check_origin(
+    path: &Path,
+    header: &FileHeader,
+    writer: &str,
+    case_hash: u64,
+) -> Result<(), CheckpointError> {
+    if header.writer != writer {
+        return Err(CheckpointError::Mismatch {
+            path: path.to_path_buf(),
+            what: format!("written by `{}`, expected `{writer}`", header.writer),
+        });
+    }
+    if header.case_hash != case_hash {
+        return Err(CheckpointError::CaseChanged {
+            path: path.to_path_buf(),
+            found: header.case_hash,
+            expected: case_hash,
+        });
+    }
+    Ok(())
 }
 
 fn encode_raw(header: &FileHeader, payload: &[u8]) -> Vec<u8> {
@@ -354,19 +354,7 @@ pub fn read_file<T: DeserializeOwned>(
 ) -> Result<(FileHeader, T), CheckpointError> {
     let bytes = std::fs::read(path).map_err(io_error("reading", path))?;
     let (header, state) = decode(path, &bytes)?;
-    if header.writer != writer {
-        return Err(CheckpointError::Mismatch {
-            path: path.to_path_buf(),
-            what: format!("written by `{}`, expected `{writer}`", header.writer),
-        });
-    }
-    if header.case_hash != case_hash {
-        return Err(CheckpointError::CaseChanged {
-            path: path.to_path_buf(),
-            found: header.case_hash,
-            expected: case_hash,
-        });
-    }
+    check_origin(path, &header, writer, case_hash)?;
     Ok((header, state))
 }
 
