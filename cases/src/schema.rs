@@ -489,10 +489,10 @@ pub enum SteadyQuantity {
     /// Lift on cylinder + plate [N/m] (`lift` column).
     #[serde(rename = "lift")]
     Lift,
-    /// x displacement of point A [m] (`ux_A` column).
+    /// x displacement of point A \[m\] (`ux_A` column).
     #[serde(rename = "ux_A")]
     UxA,
-    /// y displacement of point A [m] (`uy_A` column).
+    /// y displacement of point A \[m\] (`uy_A` column).
     #[serde(rename = "uy_A")]
     UyA,
 }

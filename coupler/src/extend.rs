@@ -54,9 +54,9 @@ pub enum ExtendError {
     EndNotAfterCheckpoint {
         /// The run directory.
         run_dir: PathBuf,
-        /// The requested end time [s].
+        /// The requested end time \[s\].
         end_time: f64,
-        /// The checkpoint's time [s].
+        /// The checkpoint's time \[s\].
         t: f64,
         /// The checkpoint file read.
         path: PathBuf,

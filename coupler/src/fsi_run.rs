@@ -908,17 +908,17 @@ fn coupling_summary(case: &Case, scheme: &CouplingLoop) -> CouplingSummary {
 /// What [`fork_checkpoint`] carried over into the new run directory.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ForkStart {
-    /// Time of the parent's checkpoint, where the fork starts [s].
+    /// Time of the parent's checkpoint, where the fork starts \[s\].
     pub t: f64,
-    /// The parent's window index and length there [s].
+    /// The parent's window index and length there \[s\].
     pub parent_window: u64,
-    /// The parent's coupling window [s].
+    /// The parent's coupling window \[s\].
     pub parent_window_s: f64,
     /// The fork's window index at `t` (t / its window).
     pub window: u64,
     /// Fluid steps the parent had made up to `t` (the fork's summary counts from the start).
     pub fluid_steps_before: u64,
-    /// The parent's wall time up to `t` [s] (not counted in the fork's summary).
+    /// The parent's wall time up to `t` \[s\] (not counted in the fork's summary).
     pub parent_wall_time_s: f64,
     /// Parts of the coupler's state that were reset, with the reason.
     pub reset: Vec<String>,

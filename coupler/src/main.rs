@@ -34,7 +34,7 @@ enum Command {
     Report {
         /// The run directory.
         run_dir: PathBuf,
-        /// Average steady quantities from this time [s] to the end of the run, instead of over
+        /// Average steady quantities from this time \[s\] to the end of the run, instead of over
         /// the trailing tenth (or the steady criterion's last span): the long mean of a
         /// quantity that wanders about its steady value, with its standard error.
         #[arg(long, value_name = "SECONDS")]
@@ -109,13 +109,13 @@ enum BenchCommand {
     /// One full fluid time step at the acoustic limit (all passes and the neighbour search),
     /// per fluid particle, for about 10k, 40k and 160k particles on 1 and 2 threads.
     Fluid {
-        /// Particle spacings [m] (default 0.01, 0.005, 0.0025).
+        /// Particle spacings \[m\] (default 0.01, 0.005, 0.0025).
         #[arg(long, value_delimiter = ',')]
         dx: Vec<f64>,
         /// Thread counts (default 1,2).
         #[arg(long, value_delimiter = ',')]
         threads: Vec<usize>,
-        /// Wall-time budget per measurement [s].
+        /// Wall-time budget per measurement \[s\].
         #[arg(long, default_value_t = 3.0)]
         seconds: f64,
         /// Also time every pass on this clock (`pass_us_per_particle_step`): `wall` for the
@@ -140,7 +140,7 @@ enum BenchCommand {
         /// Thread counts (default 1,2); speed-ups are against the first.
         #[arg(long, value_delimiter = ',')]
         threads: Vec<usize>,
-        /// Wall-time budget per measurement [s].
+        /// Wall-time budget per measurement \[s\].
         #[arg(long, default_value_t = 3.0)]
         seconds: f64,
     },

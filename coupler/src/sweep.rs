@@ -349,9 +349,9 @@ pub struct Row {
     pub name: String,
     /// `fork from t = … s`, `full run`, `from t = 0`.
     pub kind: String,
-    /// coupling.scheme, window [s], rel_tol, omega, predictor, fluid.dx [m], solid.model.
+    /// coupling.scheme, window \[s\], rel_tol, omega, predictor, fluid.dx \[m\], solid.model.
     pub scheme: String,
-    /// coupling.window [s].
+    /// coupling.window \[s\].
     pub window: f64,
     /// coupling.rel_tol.
     pub rel_tol: f64,
@@ -359,7 +359,7 @@ pub struct Row {
     pub omega: f64,
     /// coupling.predictor.
     pub predictor: String,
-    /// fluid.dx [m].
+    /// fluid.dx \[m\].
     pub dx: f64,
     /// solid.model.
     pub solid: String,
@@ -367,15 +367,15 @@ pub struct Row {
     pub status: String,
     /// The error of a failed run (summary.json `error`, or the last line of the point's log).
     pub diagnosis: String,
-    /// Simulated interval [t0, t1] of this run [s].
+    /// Simulated interval [t0, t1] of this run \[s\].
     pub t0: f64,
-    /// End of the simulated interval [s].
+    /// End of the simulated interval \[s\].
     pub t1: f64,
-    /// Wall time of the run (this run only, not a fork's parent) [s].
+    /// Wall time of the run (this run only, not a fork's parent) \[s\].
     pub wall_s: f64,
-    /// CPU time (user + system of the run and its participants) [s], NaN if not measured.
+    /// CPU time (user + system of the run and its participants) \[s\], NaN if not measured.
     pub cpu_s: f64,
-    /// Fluid, solid handler times and the rest of the window loop (transport) [s].
+    /// Fluid, solid handler times and the rest of the window loop (transport) \[s\].
     pub fluid_s: f64,
     /// See [`Row::fluid_s`].
     pub solid_s: f64,
@@ -393,7 +393,7 @@ pub struct Row {
     pub fluid_steps: u64,
     /// Relative errors against Featflow (see [`METRICS`]); NaN if not measured.
     pub errors: [f64; 3],
-    /// Measured u_y(A) amplitude [m], frequency [Hz], drag mean [N/m].
+    /// Measured u_y(A) amplitude \[m\], frequency \[Hz\], drag mean [N/m].
     pub measured: [f64; 3],
     /// On the Pareto front of each metric.
     pub pareto: [bool; 3],
@@ -419,7 +419,7 @@ impl Row {
     pub fn cpu_per_sim(&self) -> f64 {
         self.cpu_s / self.sim_s()
     }
-    /// Fluid cost of one fluid solve of a window (one sub-iteration) [s]:
+    /// Fluid cost of one fluid solve of a window (one sub-iteration) \[s\]:
     /// c_f = T_fluid / (N_windows · k̄).
     pub fn fluid_per_solve(&self) -> f64 {
         self.fluid_s / (self.windows as f64 * self.it_mean)

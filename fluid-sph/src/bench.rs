@@ -19,7 +19,7 @@ pub struct BenchResult {
     pub moving_particles: usize,
     /// Dummy wall particles.
     pub boundary_particles: usize,
-    /// Particle spacing [m].
+    /// Particle spacing \[m\].
     pub dx: f64,
     /// Worker threads.
     pub threads: usize,
@@ -28,11 +28,11 @@ pub struct BenchResult {
     /// The `FIELD:=JSON` overrides of the fluid parameters measured (left out when none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub params: Vec<String>,
-    /// Wall time per fluid particle per step [µs].
+    /// Wall time per fluid particle per step \[µs\].
     pub us_per_particle_step: f64,
-    /// Wall time per step [ms].
+    /// Wall time per step \[ms\].
     pub ms_per_step: f64,
-    /// Process CPU time (user + system, all threads) per fluid particle per step [µs], from
+    /// Process CPU time (user + system, all threads) per fluid particle per step \[µs\], from
     /// /proc/self/stat (Linux; `None` elsewhere). On a loaded machine this is closer to the
     /// unloaded cost than the wall time; CPU time / threads ≈ wall time on an idle machine.
     pub cpu_us_per_particle_step: Option<f64>,
@@ -42,14 +42,14 @@ pub struct BenchResult {
     pub steps_per_simulated_second: f64,
     /// Wall seconds per simulated second.
     pub wall_s_per_simulated_s: f64,
-    /// Solver state and scratch memory per fluid particle [bytes].
+    /// Solver state and scratch memory per fluid particle \[bytes\].
     pub memory_bytes_per_particle: f64,
     /// Acoustic Courant number used.
     pub cfl_acoustic: f64,
     /// h/Δx.
     pub h_over_dx: f64,
     /// With `BenchOptions::pass_timing`: time per pass on that clock, per fluid particle per
-    /// step [µs] (thread CPU: the stepping worker only, the whole cost with one thread; wall:
+    /// step \[µs\] (thread CPU: the stepping worker only, the whole cost with one thread; wall:
     /// the elapsed time of each pass).
     pub pass_us_per_particle_step: Option<crate::solver::PassTimes>,
 }
@@ -66,11 +66,11 @@ pub const DEFAULT_WARMUP_STEPS: usize = 200;
 /// Options of [`bench()`].
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
-    /// Particle spacings [m] (default 0.01, 0.005, 0.0025: about 10k, 40k, 160k particles).
+    /// Particle spacings \[m\] (default 0.01, 0.005, 0.0025: about 10k, 40k, 160k particles).
     pub dx: Vec<f64>,
     /// Thread counts (default 1 and 2).
     pub threads: Vec<usize>,
-    /// Wall-time budget per measurement [s] (default 3); at least 5 steps are timed.
+    /// Wall-time budget per measurement \[s\] (default 3); at least 5 steps are timed.
     pub seconds: f64,
     /// Untimed warm-up steps (default [`DEFAULT_WARMUP_STEPS`]).
     pub warmup: usize,
@@ -94,7 +94,7 @@ impl Default for BenchOptions {
     }
 }
 
-/// The benchmark's solver at spacing `dx` [m] on `threads` threads: the Turek–Hron CFD2
+/// The benchmark's solver at spacing `dx` \[m\] on `threads` threads: the Turek–Hron CFD2
 /// channel (Ū = 1 m/s, c0 = 15 m/s) with cylinder and rigid plate, open ends without the
 /// ramp, every particle started with the developed parabolic inflow profile.
 pub fn bench_solver(dx: f64, threads: usize) -> Result<(FluidSolver, FluidParams), SphError> {
@@ -239,10 +239,10 @@ pub struct MachineResult {
     pub kernel: MachineKernel,
     /// Worker threads.
     pub threads: usize,
-    /// Wall time per item [ns] (`compute`: one √-÷ chain of 64 links; `stream`: one f64;
+    /// Wall time per item \[ns\] (`compute`: one √-÷ chain of 64 links; `stream`: one f64;
     /// `fork_join`: one parallel loop of two tasks).
     pub ns_per_item: f64,
-    /// Process CPU time per item [ns] (all threads; /proc/self/stat, Linux).
+    /// Process CPU time per item \[ns\] (all threads; /proc/self/stat, Linux).
     pub cpu_ns_per_item: Option<f64>,
     /// Wall-time speed-up against the first thread count measured for this kernel.
     pub speedup: Option<f64>,

@@ -9,15 +9,15 @@
 /// Geometry of the cell grid.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Grid {
-    /// Lower-left corner of the box [m].
+    /// Lower-left corner of the box \[m\].
     pub origin: [f64; 2],
-    /// Cell edge [m] (≥ the kernel support; in x exactly L/nx when periodic).
+    /// Cell edge \[m\] (≥ the kernel support; in x exactly L/nx when periodic).
     pub cell_size: [f64; 2],
     /// Cells in x and y.
     pub nx: usize,
     /// Cells in y.
     pub ny: usize,
-    /// Period in x [m], when the box is periodic in x.
+    /// Period in x \[m\], when the box is periodic in x.
     pub periodic_length: Option<f64>,
     inv_cell: [f64; 2],
 }
@@ -29,7 +29,7 @@ pub struct Range {
     pub start: u32,
     /// One past the last index.
     pub end: u32,
-    /// Add to the neighbour's x before forming r_ij [m].
+    /// Add to the neighbour's x before forming r_ij \[m\].
     pub shift_x: f64,
 }
 
@@ -107,7 +107,7 @@ impl Ranges {
 }
 
 impl Grid {
-    /// A grid over `[origin, origin + extent]` with cells no smaller than `min_cell` [m]. With
+    /// A grid over `[origin, origin + extent]` with cells no smaller than `min_cell` \[m\]. With
     /// `periodic_x`, the x extent is the period and is split into ⌊L/min_cell⌋ ≥ 3 cells.
     pub fn new(
         origin: [f64; 2],

@@ -16,7 +16,7 @@ use crate::kernel::Kernel;
 use crate::solver::FluidSolver;
 
 impl FluidCheckpoint {
-    /// Simulated time of the checkpoint [s].
+    /// Simulated time of the checkpoint \[s\].
     pub fn time(&self) -> f64 {
         self.state.t
     }

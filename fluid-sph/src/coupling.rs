@@ -12,9 +12,9 @@ use crate::solver::{Accumulator, FluidSolver, FluidState};
 /// A boundary particle of a driven body in material (reference) coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InterfacePoint {
-    /// Material position X [m].
+    /// Material position X \[m\].
     pub x: [f64; 2],
-    /// Volume (area per unit depth) [m²].
+    /// Volume (area per unit depth) \[m²\].
     pub volume: f64,
 }
 
@@ -22,7 +22,7 @@ pub struct InterfacePoint {
 /// [`FluidSolver::interface_points`].
 #[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct BodyKinematics {
-    /// Positions x [m].
+    /// Positions x \[m\].
     pub pos: Vec<[f64; 2]>,
     /// Velocities [m/s].
     pub vel: Vec<[f64; 2]>,
@@ -216,7 +216,7 @@ impl<K: Kernel> FluidSolver<K> {
         Ok(())
     }
 
-    /// Advance one coupling window of length `dt_window` [s] with stable sub-steps and return
+    /// Advance one coupling window of length `dt_window` \[s\] with stable sub-steps and return
     /// the window-averaged forces on `body`.
     pub fn advance_window(
         &mut self,

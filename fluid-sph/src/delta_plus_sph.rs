@@ -33,7 +33,7 @@ pub struct Coefficients {
     pub mass: f64,
     /// 2μ [Pa s].
     pub two_mu: f64,
-    /// η h² [m²].
+    /// η h² \[m²\].
     pub eta_h2: f64,
     /// Body force [m/s²].
     pub gravity: [f64; 2],
@@ -44,7 +44,7 @@ pub struct Coefficients {
     /// TIC for the fluid particles with a boundary particle in their support too
     /// (`FluidParams::tic_beside_walls`).
     pub tic_beside_walls: bool,
-    /// Switch pressure of TIC p_s [Pa] (`FluidParams::tic_switch_pressure`).
+    /// Switch pressure of TIC p_s \[Pa\] (`FluidParams::tic_switch_pressure`).
     pub tic_switch_pressure: f64,
     /// δ h c0 [m²/s] (0 without diffusion).
     pub delta_h_c0: f64,

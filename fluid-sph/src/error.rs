@@ -13,13 +13,13 @@ pub enum SphError {
         "fluid blow-up at t = {time:.6} s (step {step}): {quantity} at particle ({x:.5}, {y:.5}) m"
     )]
     BlowUp {
-        /// Simulated time of the failed step [s].
+        /// Simulated time of the failed step \[s\].
         time: f64,
         /// Step number.
         step: u64,
-        /// Particle position x [m].
+        /// Particle position x \[m\].
         x: f64,
-        /// Particle position y [m].
+        /// Particle position y \[m\].
         y: f64,
         /// What went out of bounds, with its value and limit.
         quantity: String,

@@ -7,29 +7,29 @@ use serde::{Deserialize, Serialize};
 pub enum Shape {
     /// |x − centre| < radius.
     Disc {
-        /// Centre [m].
+        /// Centre \[m\].
         centre: [f64; 2],
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// The outside of a circle, |x − centre| > radius (the solid around a Couette cell).
     Exterior {
-        /// Centre [m].
+        /// Centre \[m\].
         centre: [f64; 2],
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Axis-aligned rectangle min < x < max.
     Rect {
-        /// Lower-left corner [m].
+        /// Lower-left corner \[m\].
         min: [f64; 2],
-        /// Upper-right corner [m].
+        /// Upper-right corner \[m\].
         max: [f64; 2],
     },
 }
 
 impl Shape {
-    /// Signed distance to the boundary [m]: negative inside.
+    /// Signed distance to the boundary \[m\]: negative inside.
     pub fn signed_distance(&self, p: [f64; 2]) -> f64 {
         match *self {
             Shape::Disc { centre, radius } => {
@@ -52,9 +52,9 @@ impl Shape {
 /// The rigid cylinder.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cylinder {
-    /// Centre [m] (Turek–Hron: (0.2, 0.2)).
+    /// Centre \[m\] (Turek–Hron: (0.2, 0.2)).
     pub centre: [f64; 2],
-    /// Radius [m] (0.05).
+    /// Radius \[m\] (0.05).
     pub radius: f64,
 }
 
@@ -72,11 +72,11 @@ pub enum BodyMotion {
 /// thickness `thickness`, centred at centre.y + `y_offset`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Plate {
-    /// Free length behind the cylinder [m] (0.35).
+    /// Free length behind the cylinder \[m\] (0.35).
     pub length: f64,
-    /// Thickness [m] (0.02).
+    /// Thickness \[m\] (0.02).
     pub thickness: f64,
-    /// Offset of the plate mid-line from the cylinder centre in y [m] (0).
+    /// Offset of the plate mid-line from the cylinder centre in y \[m\] (0).
     pub y_offset: f64,
     /// Fixed (CFD) or driven by a structural solver (FSI).
     pub motion: BodyMotion,
@@ -88,11 +88,11 @@ pub struct Plate {
 pub struct ParabolicInflow {
     /// Mean inflow speed Ū [m/s].
     pub mean: f64,
-    /// Channel bottom y0 [m].
+    /// Channel bottom y0 \[m\].
     pub y0: f64,
-    /// Channel height H [m].
+    /// Channel height H \[m\].
     pub height: f64,
-    /// Ramp time T [s] (Turek–Hron: 2 s); 0 = no ramp.
+    /// Ramp time T \[s\] (Turek–Hron: 2 s); 0 = no ramp.
     pub ramp_time: f64,
 }
 
@@ -134,9 +134,9 @@ pub enum ChannelEnds {
 /// A 2D channel [0, L] × [0, H] with optional cylinder and plate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChannelGeometry {
-    /// Length L [m] (2.5).
+    /// Length L \[m\] (2.5).
     pub length: f64,
-    /// Height H [m] (0.41).
+    /// Height H \[m\] (0.41).
     pub height: f64,
     /// The cylinder.
     pub cylinder: Option<Cylinder>,

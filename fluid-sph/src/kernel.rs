@@ -6,9 +6,9 @@
 
 /// A radial SPH smoothing kernel in 2D.
 pub trait Kernel: Copy + Send + Sync {
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     fn smoothing_length(&self) -> f64;
-    /// Support radius (W = 0 for r ≥ support) [m].
+    /// Support radius (W = 0 for r ≥ support) \[m\].
     fn support_radius(&self) -> f64;
     /// W(r) [1/m²].
     fn w(&self, r: f64) -> f64;

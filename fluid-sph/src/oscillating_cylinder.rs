@@ -25,19 +25,19 @@ use crate::scene::{AnnulusWall, Scene};
 use crate::{FluidSolver, SphError};
 use std::f64::consts::PI;
 
-/// Coupling window [s]; the period must be a whole number of windows.
+/// Coupling window \[s\]; the period must be a whole number of windows.
 pub const WINDOW: f64 = 1e-3;
 
 /// The oscillation and the annulus it happens in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OscillatingCylinder {
-    /// Radius a of the oscillating inner cylinder [m].
+    /// Radius a of the oscillating inner cylinder \[m\].
     pub inner_radius: f64,
-    /// Radius b of the fixed outer cylinder [m].
+    /// Radius b of the fixed outer cylinder \[m\].
     pub outer_radius: f64,
-    /// Amplitude X0 [m].
+    /// Amplitude X0 \[m\].
     pub amplitude: f64,
-    /// Frequency f = ω/2π [Hz].
+    /// Frequency f = ω/2π \[Hz\].
     pub frequency: f64,
 }
 
@@ -58,9 +58,9 @@ impl Default for OscillatingCylinder {
 /// One window's record.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindowRecord {
-    /// Middle of the window [s].
+    /// Middle of the window \[s\].
     pub t: f64,
-    /// Displacement X there [m].
+    /// Displacement X there \[m\].
     pub x: f64,
     /// Velocity U [m/s].
     pub u: f64,

@@ -143,7 +143,7 @@ pub struct FluidParams {
     pub u_ref: f64,
     /// Artificial sound speed c0 [m/s] of the linear EOS p = c0² (ρ − ρ0); default 10 U_ref = 15.
     pub sound_speed: f64,
-    /// Particle spacing Δx [m], default 0.01.
+    /// Particle spacing Δx \[m\], default 0.01.
     pub dx: f64,
     /// Smoothing length over spacing h/Δx [-], default 1.3 (Wendland C2 support 2h).
     pub h_over_dx: f64,
@@ -180,7 +180,7 @@ pub struct FluidParams {
     /// (TIC everywhere).
     #[serde(default = "default_true")]
     pub tic_beside_walls: bool,
-    /// Pressure below which TIC's difference form acts, p_s [Pa]: F_ij = p_j − p_i for
+    /// Pressure below which TIC's difference form acts, p_s \[Pa\]: F_ij = p_j − p_i for
     /// p_i < p_s. Default 0 (Sun et al. 2018). A value above every pressure of the flow makes
     /// the pressure term the difference form for every particle TIC covers, so that a uniform
     /// pressure exerts no force on them (with `tic_beside_walls = false`: everywhere but
@@ -222,7 +222,7 @@ pub struct FluidParams {
     pub max_density_deviation: f64,
     /// Blow-up check: largest admissible realised Courant number (c0 + |v|)Δt/h [-], default 1.0.
     pub max_courant: f64,
-    /// Background pressure p_b added to the equation of state, p = c0²(ρ − ρ0) + p_b [Pa];
+    /// Background pressure p_b added to the equation of state, p = c0²(ρ − ρ0) + p_b \[Pa\];
     /// default 0. It sets the gauge of the pressure field: the continuum forces do not depend
     /// on it, the discrete wall forces do (see docs/validation.md, "The pressure gauge").
     #[serde(default)]
@@ -307,7 +307,7 @@ impl FluidParams {
         Ok(params)
     }
 
-    /// Smoothing length h = (h/Δx) Δx [m].
+    /// Smoothing length h = (h/Δx) Δx \[m\].
     pub fn h(&self) -> f64 {
         self.h_over_dx * self.dx
     }

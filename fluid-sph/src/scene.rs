@@ -42,11 +42,11 @@ pub enum AnnulusWall {
 /// Open boundaries of a channel.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct OpenBoundary {
-    /// Inflow interface x [m].
+    /// Inflow interface x \[m\].
     pub inlet_x: f64,
-    /// Outflow interface x [m].
+    /// Outflow interface x \[m\].
     pub outlet_x: f64,
-    /// Buffer length (layers × Δx) [m].
+    /// Buffer length (layers × Δx) \[m\].
     pub buffer_length: f64,
     /// Prescribed inflow.
     pub inflow: ParabolicInflow,
@@ -55,9 +55,9 @@ pub struct OpenBoundary {
 /// Where fluid particles may be (for the blow-up check: leaving through a wall).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Confinement {
-    /// Wall surfaces in y (bottom, top) [m].
+    /// Wall surfaces in y (bottom, top) \[m\].
     pub y: (f64, f64),
-    /// Wall surfaces in x, for closed boxes [m].
+    /// Wall surfaces in x, for closed boxes \[m\].
     pub x: Option<(f64, f64)>,
     /// Fixed solid regions.
     pub obstacles: Vec<Shape>,
@@ -66,15 +66,15 @@ pub struct Confinement {
 /// Everything the solver needs to start.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    /// Particle spacing Δx [m].
+    /// Particle spacing Δx \[m\].
     pub dx: f64,
-    /// Lower-left corner of the particle box [m].
+    /// Lower-left corner of the particle box \[m\].
     pub box_origin: [f64; 2],
-    /// Extent of the particle box [m].
+    /// Extent of the particle box \[m\].
     pub box_extent: [f64; 2],
     /// Periodic in x with period `box_extent[0]`.
     pub periodic_x: bool,
-    /// Moving particles: positions [m].
+    /// Moving particles: positions \[m\].
     pub pos: Vec<[f64; 2]>,
     /// Velocities [m/s].
     pub vel: Vec<[f64; 2]>,
@@ -82,9 +82,9 @@ pub struct Scene {
     pub rho: Vec<f64>,
     /// Kinds.
     pub kind: Vec<ParticleKind>,
-    /// Boundary particles: positions [m].
+    /// Boundary particles: positions \[m\].
     pub wall_pos: Vec<[f64; 2]>,
-    /// Boundary particle volumes [m²].
+    /// Boundary particle volumes \[m²\].
     pub wall_volume: Vec<f64>,
     /// Body of each boundary particle (index into `bodies`); bodies are contiguous.
     pub wall_body: Vec<u16>,

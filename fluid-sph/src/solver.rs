@@ -27,11 +27,11 @@ use rayon::prelude::*;
 /// The complete, restorable fluid state.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct FluidState {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
     /// Steps taken.
     pub step: u64,
-    /// Moving particles (fluid and buffers), sorted by cell: positions [m].
+    /// Moving particles (fluid and buffers), sorted by cell: positions \[m\].
     pub pos: Vec<[f64; 2]>,
     /// Velocities [m/s].
     pub vel: Vec<[f64; 2]>,
@@ -51,13 +51,13 @@ pub struct FluidState {
     pub cell_of: Vec<u32>,
     /// Cell list of the moving particles.
     pub cells: CellList,
-    /// Boundary particles, sorted by cell: positions [m].
+    /// Boundary particles, sorted by cell: positions \[m\].
     pub wall_pos: Vec<[f64; 2]>,
     /// Velocities [m/s].
     pub wall_vel: Vec<[f64; 2]>,
     /// Accelerations [m/s²].
     pub wall_acc: Vec<[f64; 2]>,
-    /// Volumes [m²].
+    /// Volumes \[m²\].
     pub wall_vol: Vec<f64>,
     /// Body index.
     pub wall_body: Vec<u16>,
@@ -73,7 +73,7 @@ pub struct FluidState {
     pub max_speed: f64,
     /// Largest fluid acceleration [m/s²].
     pub max_acc: f64,
-    /// Last step size [s].
+    /// Last step size \[s\].
     pub last_dt: f64,
     /// Mass created at the inlet [kg/m].
     pub mass_in: f64,
@@ -149,7 +149,7 @@ struct Reordered {
 }
 
 /// Time spent in each part of the step since the timing was switched on
-/// ([`FluidSolver::set_pass_timing`]) [s], on the chosen [`PassClock`]. On the thread CPU clock
+/// ([`FluidSolver::set_pass_timing`]) \[s\], on the chosen [`PassClock`]. On the thread CPU clock
 /// with one worker thread this is the whole cost; with more it is the share of the thread that
 /// drives the step. On the wall clock it is the elapsed time of each pass at any thread count,
 /// so that the per-pass speed-up from 1 to 2 threads can be read off.
@@ -263,9 +263,9 @@ impl Lap {
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
-    /// Step size [s].
+    /// Step size \[s\].
     pub dt: f64,
-    /// Time after the step [s].
+    /// Time after the step \[s\].
     pub t: f64,
 }
 
@@ -454,7 +454,7 @@ impl<K: Kernel> FluidSolver<K> {
     pub fn state(&self) -> &FluidState {
         &self.state
     }
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.state.t
     }
@@ -519,7 +519,7 @@ impl<K: Kernel> FluidSolver<K> {
             .filter(|(b, _)| b.track_force)
             .fold([0.0; 2], |a, (_, f)| [a[0] + f[0], a[1] + f[1]])
     }
-    /// Pressure p = c0²(ρ − ρ0) + p_b [Pa].
+    /// Pressure p = c0²(ρ − ρ0) + p_b \[Pa\].
     pub fn pressure_of(&self, rho: f64) -> f64 {
         self.params.sound_speed * self.params.sound_speed * (rho - self.params.rho0)
             + self.params.background_pressure
@@ -951,7 +951,7 @@ impl<K: Kernel> FluidSolver<K> {
         }
     }
 
-    /// One step of size `dt` [s].
+    /// One step of size `dt` \[s\].
     pub fn step_dt(&mut self, dt: f64) -> Result<StepInfo, SphError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SphError::BlowUp {

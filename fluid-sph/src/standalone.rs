@@ -74,10 +74,10 @@ pub struct StandaloneOptions {
     /// Worker threads, 0 = all cores (default 0).
     pub threads: usize,
     /// Width of the centred moving average applied to drag and lift before the periodic
-    /// analysis [s] (default 0.02: attenuates a 4.4 Hz lift by 1.3 %, the acoustic noise
+    /// analysis \[s\] (default 0.02: attenuates a 4.4 Hz lift by 1.3 %, the acoustic noise
     /// above 50 Hz by more than 10×).
     pub force_filter_s: f64,
-    /// Trailing window of the steady analysis [s] (default 1.0, at most half the run).
+    /// Trailing window of the steady analysis \[s\] (default 1.0, at most half the run).
     pub steady_window_s: f64,
     /// Raised by a signal handler: end after the current step with an `interrupted` summary
     /// (default `None`: run to the end).
@@ -133,19 +133,19 @@ pub struct StandaloneOutcome {
 pub struct StandaloneRestart {
     /// The fluid.
     pub fluid: FluidCheckpoint,
-    /// Time of the next probe row [s].
+    /// Time of the next probe row \[s\].
     pub next_probe: f64,
-    /// Time of the next ParaView snapshot [s].
+    /// Time of the next ParaView snapshot \[s\].
     pub next_output: f64,
-    /// Time of the next periodic checkpoint [s].
+    /// Time of the next periodic checkpoint \[s\].
     pub next_checkpoint: f64,
     /// Index of the next snapshot file.
     pub snapshot: usize,
     /// `∫ F dt` since the last probe row [N s/m].
     pub impulse: [f64; 2],
-    /// Duration of that integral [s].
+    /// Duration of that integral \[s\].
     pub impulse_t: f64,
-    /// Probe times of the measured series [s].
+    /// Probe times of the measured series \[s\].
     pub ts: Vec<f64>,
     /// Drag at those times [N/m].
     pub drag: Vec<f64>,
@@ -158,18 +158,18 @@ pub struct StandaloneRestart {
     pub body_series: Vec<Vec<[f64; 4]>>,
     /// Bytes of `probes.csv` written up to the checkpoint.
     pub probes_len: u64,
-    /// Time of its last row [s].
+    /// Time of its last row \[s\].
     pub probes_last_t: Option<f64>,
     /// Entries of `vtk/fluid.pvd`.
     pub fluid_pvd: Vec<(f64, String)>,
     /// Entries of `vtk/walls.pvd`.
     pub walls_pvd: Vec<(f64, String)>,
-    /// Wall time of the run before this checkpoint, all earlier processes together [s].
+    /// Wall time of the run before this checkpoint, all earlier processes together \[s\].
     pub wall_time_s: f64,
 }
 
 impl StandaloneRestart {
-    /// Simulated time of the checkpoint [s].
+    /// Simulated time of the checkpoint \[s\].
     pub fn time(&self) -> f64 {
         self.fluid.time()
     }

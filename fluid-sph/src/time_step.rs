@@ -4,14 +4,14 @@
 
 use crate::params::FluidParams;
 
-/// The three limits [s] and their minimum.
+/// The three limits \[s\] and their minimum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeStepLimits {
-    /// Acoustic limit [s].
+    /// Acoustic limit \[s\].
     pub acoustic: f64,
-    /// Viscous limit [s] (∞ for ν = 0).
+    /// Viscous limit \[s\] (∞ for ν = 0).
     pub viscous: f64,
-    /// Force limit [s] (∞ for a = 0).
+    /// Force limit \[s\] (∞ for a = 0).
     pub force: f64,
 }
 

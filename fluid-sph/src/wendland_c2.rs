@@ -17,7 +17,7 @@ pub struct WendlandC2 {
 }
 
 impl WendlandC2 {
-    /// Kernel with smoothing length `h` [m] (> 0).
+    /// Kernel with smoothing length `h` \[m\] (> 0).
     pub fn new(h: f64) -> Self {
         let alpha = 7.0 / (4.0 * std::f64::consts::PI * h * h);
         Self {

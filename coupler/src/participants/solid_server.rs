@@ -34,7 +34,7 @@ pub trait ServedSolid: SolidParticipant {
     /// The size reported at `Setup` and `Finish` (FEM: free dofs; SPH: particles).
     fn size(&self) -> usize;
 
-    /// Displacement of point A (tip, mid-thickness) [m].
+    /// Displacement of point A (tip, mid-thickness) \[m\].
     fn point_a(&self) -> [f64; 2];
 
     /// Work of the last `advance` (FEM: Newton iterations; SPH: explicit sub-steps).

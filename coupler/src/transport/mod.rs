@@ -246,16 +246,16 @@ pub struct CouplerLink<T: CouplerTransport> {
     waiting: LinkWaiting,
 }
 
-/// Where the coupler's own time goes on a [`CouplerLink`], over all participants [s]:
+/// Where the coupler's own time goes on a [`CouplerLink`], over all participants \[s\]:
 /// `send_s` in sending requests (for iceoryx2 mostly the notification, which wakes the
 /// participant: the kernel's wake-up of a sleeping process on another virtual CPU is paid by
 /// the sender), `wait_s` blocked for replies (the participants' handlers, their wake-ups and
 /// the replies' transfer). The rest of a loop's wall time is the coupler's own work.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LinkWaiting {
-    /// Time in [`CouplerLink::start`]'s send [s].
+    /// Time in [`CouplerLink::start`]'s send \[s\].
     pub send_s: f64,
-    /// Time in [`CouplerLink::finish`]'s receive [s].
+    /// Time in [`CouplerLink::finish`]'s receive \[s\].
     pub wait_s: f64,
 }
 

@@ -78,7 +78,7 @@ impl<K: Kernel, M: Material> TlsphSolid<K, M> {
         &self.external
     }
 
-    /// Displacement of point A [m].
+    /// Displacement of point A \[m\].
     pub fn point_a(&self) -> [f64; 2] {
         self.plate.point_a_displacement(&self.state.u)
     }

@@ -21,7 +21,7 @@ use crate::kernel::Kernel;
 /// What a relaxation did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelaxationReport {
-    /// Simulated relaxation time [s].
+    /// Simulated relaxation time \[s\].
     pub time: f64,
     /// Time steps taken.
     pub steps: usize,
@@ -32,7 +32,7 @@ pub struct RelaxationReport {
 }
 
 /// Relaxes `state` under the per-particle external forces `external` [N/m] (body forces
-/// included), checking the residual every `check_interval` [s].
+/// included), checking the residual every `check_interval` \[s\].
 pub fn relax<K: Kernel, M: Material>(
     plate: &TlsphPlate<K, M>,
     integrator: &mut VelocityVerlet,

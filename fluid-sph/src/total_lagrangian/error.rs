@@ -22,9 +22,9 @@ pub enum TlsphError {
     DegenerateNeighbourhood {
         /// Particle index.
         index: usize,
-        /// Reference x [m].
+        /// Reference x \[m\].
         x: f64,
-        /// Reference y [m].
+        /// Reference y \[m\].
         y: f64,
         /// det M_a (dimensionless).
         det: f64,
@@ -34,9 +34,9 @@ pub enum TlsphError {
     PointOutsidePlate {
         /// Point index.
         index: usize,
-        /// x [m].
+        /// x \[m\].
         x: f64,
-        /// y [m].
+        /// y \[m\].
         y: f64,
     },
     /// An interface point has too few particles around it for the linear MLS fit.
@@ -47,9 +47,9 @@ pub enum TlsphError {
     SingularInterpolation {
         /// Point index.
         index: usize,
-        /// x [m].
+        /// x \[m\].
         x: f64,
-        /// y [m].
+        /// y \[m\].
         y: f64,
         /// Particles within the support.
         neighbours: usize,
@@ -83,13 +83,13 @@ pub enum TlsphError {
     /// The state became non-finite or implausibly large.
     #[error("TLSPH plate blew up at t = {t:.6} s: {what} at particle {index} ({x:.5}, {y:.5}) m")]
     BlowUp {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// Particle index.
         index: usize,
-        /// Reference x [m].
+        /// Reference x \[m\].
         x: f64,
-        /// Reference y [m].
+        /// Reference y \[m\].
         y: f64,
         /// What went wrong.
         what: String,
@@ -99,7 +99,7 @@ pub enum TlsphError {
         "TLSPH dynamic relaxation not converged after {time:.3} s: residual {residual:e} > tolerance {tolerance:e}"
     )]
     NotConverged {
-        /// Simulated relaxation time [s].
+        /// Simulated relaxation time \[s\].
         time: f64,
         /// Final relative residual.
         residual: f64,

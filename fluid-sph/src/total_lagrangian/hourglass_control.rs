@@ -33,7 +33,7 @@ pub struct GanzenmuellerHourglass {
 }
 
 impl GanzenmuellerHourglass {
-    /// Coefficients for penalty `alpha` and Young's modulus `youngs_modulus` [Pa].
+    /// Coefficients for penalty `alpha` and Young's modulus `youngs_modulus` \[Pa\].
     pub fn new(
         neighbourhoods: &CorrectedNeighbourhoods,
         volume: &[f64],

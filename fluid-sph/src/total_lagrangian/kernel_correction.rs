@@ -185,7 +185,7 @@ impl CorrectedNeighbourhoods {
         self.neighbour[k] as usize
     }
 
-    /// `X_ab` of pair slot `k` [m].
+    /// `X_ab` of pair slot `k` \[m\].
     #[inline(always)]
     pub fn x0_ab(&self, k: usize) -> [f64; 2] {
         self.x0_ab[k]

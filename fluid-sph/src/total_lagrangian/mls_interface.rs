@@ -103,7 +103,7 @@ impl MlsInterpolation {
         self.points.len()
     }
 
-    /// The points in material coordinates [m].
+    /// The points in material coordinates \[m\].
     pub fn points(&self) -> &[[f64; 2]] {
         &self.points
     }

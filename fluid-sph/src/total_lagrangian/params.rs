@@ -18,16 +18,16 @@ use super::error::TlsphError;
 /// The plate clamped to the cylinder (Turek & Hron 2006 geometry by default).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlateGeometry {
-    /// Cylinder centre [m]. Turek–Hron: (0.2, 0.2).
+    /// Cylinder centre \[m\]. Turek–Hron: (0.2, 0.2).
     pub cylinder_centre: [f64; 2],
-    /// Cylinder radius [m]. Turek–Hron: 0.05.
+    /// Cylinder radius \[m\]. Turek–Hron: 0.05.
     pub cylinder_radius: f64,
-    /// Free length on the centreline, from the cylinder surface to the tip [m]. Turek–Hron:
+    /// Free length on the centreline, from the cylinder surface to the tip \[m\]. Turek–Hron:
     /// 0.35.
     pub length: f64,
-    /// Thickness [m]. Turek–Hron: 0.02.
+    /// Thickness \[m\]. Turek–Hron: 0.02.
     pub thickness: f64,
-    /// Centreline y minus cylinder centre y [m]. Turek–Hron: 0.
+    /// Centreline y minus cylinder centre y \[m\]. Turek–Hron: 0.
     pub offset: f64,
 }
 
@@ -43,12 +43,12 @@ impl PlateGeometry {
         }
     }
 
-    /// Centreline `y_c = y_C + offset` [m].
+    /// Centreline `y_c = y_C + offset` \[m\].
     pub fn centreline_y(&self) -> f64 {
         self.cylinder_centre[1] + self.offset
     }
 
-    /// Where the centreline leaves the cylinder, `x_C + √(r² − offset²)` [m].
+    /// Where the centreline leaves the cylinder, `x_C + √(r² − offset²)` \[m\].
     pub fn root_x(&self) -> f64 {
         self.cylinder_centre[0]
             + (self.cylinder_radius.powi(2) - self.offset.powi(2))
@@ -56,18 +56,18 @@ impl PlateGeometry {
                 .sqrt()
     }
 
-    /// Tip `x_root + length` [m].
+    /// Tip `x_root + length` \[m\].
     pub fn tip_x(&self) -> f64 {
         self.root_x() + self.length
     }
 
-    /// Point A: the tip at mid-thickness [m] (Turek–Hron: (0.6, 0.2)).
+    /// Point A: the tip at mid-thickness \[m\] (Turek–Hron: (0.6, 0.2)).
     pub fn point_a(&self) -> [f64; 2] {
         [self.tip_x(), self.centreline_y()]
     }
 
     /// Whether the reference point `x` lies inside the (closed) cylinder, with a slack of
-    /// `slack` [m] outwards.
+    /// `slack` \[m\] outwards.
     pub fn in_cylinder(&self, x: [f64; 2], slack: f64) -> bool {
         let dx = x[0] - self.cylinder_centre[0];
         let dy = x[1] - self.cylinder_centre[1];
@@ -80,9 +80,9 @@ impl PlateGeometry {
 pub struct SolidMaterial {
     /// Reference density ρ0 [kg/m³]. Turek–Hron: 1000 (FSI2: 10000).
     pub density: f64,
-    /// Lamé λ = νE/((1+ν)(1−2ν)) [Pa]. Turek–Hron (μ = 0.5e6, ν = 0.4): 2e6.
+    /// Lamé λ = νE/((1+ν)(1−2ν)) \[Pa\]. Turek–Hron (μ = 0.5e6, ν = 0.4): 2e6.
     pub lambda: f64,
-    /// Shear modulus μ [Pa]. Turek–Hron: 0.5e6 (FSI3, CSM2: 2e6).
+    /// Shear modulus μ \[Pa\]. Turek–Hron: 0.5e6 (FSI3, CSM2: 2e6).
     pub mu: f64,
     /// Body force per unit mass g [m/s²]. CSM1–3: (0, −2); FSI: 0.
     pub gravity: [f64; 2],
@@ -104,7 +104,7 @@ impl SolidMaterial {
         }
     }
 
-    /// Young's modulus E = μ(3λ + 2μ)/(λ + μ) [Pa].
+    /// Young's modulus E = μ(3λ + 2μ)/(λ + μ) \[Pa\].
     pub fn youngs_modulus(&self) -> f64 {
         self.mu * (3.0 * self.lambda + 2.0 * self.mu) / (self.lambda + self.mu)
     }
@@ -231,7 +231,7 @@ pub struct TimeParams {
     /// unchanged) and 1.0 (blows up within 0.01 s) (`fluid-sph/docs/tlsph.md`).
     /// Sub-steps inside a window are equal and no longer than this.
     pub cfl: f64,
-    /// Sampling step of a standalone dynamic run [s] (`solid.time_step`, default 0.005): point
+    /// Sampling step of a standalone dynamic run \[s\] (`solid.time_step`, default 0.005): point
     /// A is recorded, and the probe/VTK schedules checked, every `output_step`.
     pub output_step: f64,
 }
@@ -255,7 +255,7 @@ pub struct RelaxationParams {
     /// Converged when the RMS residual acceleration of the free particles is below
     /// `tolerance` · |g| (or · the RMS external acceleration when g = 0); default 1e-7, > 0.
     pub tolerance: f64,
-    /// Longest relaxation time [s]; default 30, > 0. Not converged by then is an error.
+    /// Longest relaxation time \[s\]; default 30, > 0. Not converged by then is an error.
     pub max_time: f64,
 }
 
@@ -324,12 +324,12 @@ impl SphSolidParams {
         }
     }
 
-    /// Particle spacing Δx = t/(n − 1) [m].
+    /// Particle spacing Δx = t/(n − 1) \[m\].
     pub fn spacing(&self) -> f64 {
         self.geometry.thickness / (self.discretisation.particles_across as f64 - 1.0)
     }
 
-    /// Smoothing length h = h_over_dx · Δx [m].
+    /// Smoothing length h = h_over_dx · Δx \[m\].
     pub fn smoothing_length(&self) -> f64 {
         self.discretisation.h_over_dx * self.spacing()
     }

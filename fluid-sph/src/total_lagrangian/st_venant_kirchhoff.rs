@@ -12,20 +12,20 @@ use super::tensor2::{self, Mat2};
 
 /// A hyperelastic law in plane strain.
 pub trait Material: Copy + Send + Sync {
-    /// First Piola–Kirchhoff stress `P(F)` [Pa].
+    /// First Piola–Kirchhoff stress `P(F)` \[Pa\].
     fn pk1(&self, f: &Mat2) -> Mat2;
     /// Strain-energy density `Ψ(F)` per reference volume [J/m³].
     fn energy_density(&self, f: &Mat2) -> f64;
-    /// Cauchy stress `(σ_xx, σ_yy, σ_xy, σ_zz)` [Pa].
+    /// Cauchy stress `(σ_xx, σ_yy, σ_xy, σ_zz)` \[Pa\].
     fn cauchy(&self, f: &Mat2) -> [f64; 4];
 }
 
-/// St.Venant–Kirchhoff with Lamé constants λ, μ [Pa].
+/// St.Venant–Kirchhoff with Lamé constants λ, μ \[Pa\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StVenantKirchhoff {
-    /// Lamé λ [Pa].
+    /// Lamé λ \[Pa\].
     pub lambda: f64,
-    /// Shear modulus μ [Pa].
+    /// Shear modulus μ \[Pa\].
     pub mu: f64,
 }
 
@@ -82,7 +82,7 @@ impl Material for StVenantKirchhoff {
     }
 }
 
-/// von Mises stress of `(σ_xx, σ_yy, σ_xy, σ_zz)` [Pa]:
+/// von Mises stress of `(σ_xx, σ_yy, σ_xy, σ_zz)` \[Pa\]:
 /// `√(½[(σxx−σyy)² + (σyy−σzz)² + (σzz−σxx)²] + 3σxy²)`.
 pub fn von_mises(s: [f64; 4]) -> f64 {
     let [xx, yy, xy, zz] = s;

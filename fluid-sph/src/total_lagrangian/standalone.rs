@@ -89,7 +89,7 @@ pub enum StandaloneError {
 pub struct StandaloneOutcome {
     /// The summary as written to summary.json.
     pub summary: Summary,
-    /// Point A displacement at the end of the run `(u_x, u_y)` [m].
+    /// Point A displacement at the end of the run `(u_x, u_y)` \[m\].
     pub final_point_a: [f64; 2],
     /// Time steps taken (relaxation steps for a static run).
     pub steps: usize,

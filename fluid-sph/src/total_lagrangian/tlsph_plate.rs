@@ -209,7 +209,7 @@ impl<K: Kernel, M: Material> TlsphPlate<K, M> {
         &self.material
     }
 
-    /// Particle spacing Δx [m].
+    /// Particle spacing Δx \[m\].
     pub fn spacing(&self) -> f64 {
         self.spacing
     }
@@ -234,17 +234,17 @@ impl<K: Kernel, M: Material> TlsphPlate<K, M> {
         a >= self.n_free
     }
 
-    /// Reference positions `X_a` [m].
+    /// Reference positions `X_a` \[m\].
     pub fn reference_positions(&self) -> &[[f64; 2]] {
         &self.x0
     }
 
-    /// Reference volumes `V_a` [m²].
+    /// Reference volumes `V_a` \[m²\].
     pub fn volumes(&self) -> &[f64] {
         &self.volume
     }
 
-    /// Weights `ω_a` of the discrete energy `Π = Σ_a ω_a Ψ(F_a)` [m²].
+    /// Weights `ω_a` of the discrete energy `Π = Σ_a ω_a Ψ(F_a)` \[m²\].
     pub fn energy_weights(&self) -> &[f64] {
         &self.energy_weight
     }
@@ -264,7 +264,7 @@ impl<K: Kernel, M: Material> TlsphPlate<K, M> {
         &self.neighbourhoods
     }
 
-    /// Largest time step `cfl · Δx / c_p` [s].
+    /// Largest time step `cfl · Δx / c_p` \[s\].
     pub fn max_time_step(&self) -> f64 {
         self.dt_max
     }
@@ -394,7 +394,7 @@ impl<K: Kernel, M: Material> TlsphPlate<K, M> {
         self.neighbourhoods.deformation_gradient(a, u)
     }
 
-    /// Cauchy stress `(σ_xx, σ_yy, σ_xy, σ_zz)` [Pa] of every particle at displacements `u`.
+    /// Cauchy stress `(σ_xx, σ_yy, σ_xy, σ_zz)` \[Pa\] of every particle at displacements `u`.
     pub fn cauchy_stresses(&self, u: &[[f64; 2]]) -> Vec<[f64; 4]> {
         (0..self.n_particles())
             .map(|a| {
@@ -404,7 +404,7 @@ impl<K: Kernel, M: Material> TlsphPlate<K, M> {
             .collect()
     }
 
-    /// Displacement of point A [m] from the particle displacements `u`.
+    /// Displacement of point A \[m\] from the particle displacements `u`.
     pub fn point_a_displacement(&self, u: &[[f64; 2]]) -> [f64; 2] {
         match &self.point_a {
             PointProbe::Particle(i) => u[*i],

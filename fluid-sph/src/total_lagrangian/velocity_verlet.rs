@@ -24,9 +24,9 @@ use crate::kernel::Kernel;
 /// carry no round-off of the absolute coordinates.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlateState {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Displacements `u_a = x_a − X_a` [m].
+    /// Displacements `u_a = x_a − X_a` \[m\].
     pub u: Vec<[f64; 2]>,
     /// Velocities [m/s].
     pub v: Vec<[f64; 2]>,
@@ -49,7 +49,7 @@ impl PlateState {
         }
     }
 
-    /// Current positions `x_a = X_a + u_a` [m].
+    /// Current positions `x_a = X_a + u_a` \[m\].
     pub fn positions<K: Kernel, M: Material>(&self, plate: &TlsphPlate<K, M>) -> Vec<[f64; 2]> {
         self.u
             .iter()
@@ -74,7 +74,7 @@ impl PlateState {
 pub struct AdvanceReport {
     /// Sub-steps taken.
     pub substeps: usize,
-    /// Their length [s].
+    /// Their length \[s\].
     pub dt: f64,
 }
 
@@ -120,7 +120,7 @@ impl VelocityVerlet {
         }
     }
 
-    /// Advances `state` by `window` [s] under the per-particle external forces `external`
+    /// Advances `state` by `window` \[s\] under the per-particle external forces `external`
     /// [N/m] (body forces included) with damping `damping` [1/s] (0 for dynamics).
     pub fn advance<K: Kernel, M: Material>(
         &mut self,
