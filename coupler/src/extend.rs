@@ -12,7 +12,9 @@
 //! (payloads unchanged, each file replaced atomically, a file already re-stamped left alone)
 //! and then replaces `case.toml`. A stop at any point of that is repaired by running the same
 //! command again. Only [`EXTENDABLE`] keys may differ: anything else would change what the
-//! saved state means (a fork may change more, into a new directory).
+//! saved state means (a fork may change more, into a new directory). A fluid-only run's single
+//! restart file is the fluid crate's: [`fluid_sph::standalone::extend`] re-stamps it, the same
+//! function `fluid-sph run --resume RUN --set run.end_time=T` uses.
 
 use std::path::{Path, PathBuf};
 
@@ -77,6 +79,9 @@ pub enum ExtendError {
     /// case.toml could not be written.
     #[error(transparent)]
     RunDir(#[from] fsi_reference::RunDirError),
+    /// Extending a fluid-only run failed (`fluid_sph::standalone::extend`).
+    #[error(transparent)]
+    FluidOnly(#[from] fluid_sph::standalone::ExtendError),
 }
 
 /// Whether a resumed run may change `key` ([`EXTENDABLE`]).
@@ -102,6 +107,11 @@ pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<Vec<Change>, E
     if changes.is_empty() {
         return Ok(changes);
     }
+    let scene = old.derived().scene;
+    if scene.fluid && !scene.solid {
+        fluid_sph::standalone::extend(run_dir, old, new)?;
+        return Ok(changes);
+    }
     let (from, to) = (old.hash(), new.hash());
     let (files, t) = generation(dir, old)?;
     let end_time = new.run.end_time;
@@ -123,9 +133,8 @@ pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<Vec<Change>, E
     Ok(changes)
 }
 
-/// The restart files of `dir`'s last checkpoint with their writers, and the checkpoint's time
-/// [s]; the first file names the generation (a coupled run's `coupler.bin`, a fluid-only
-/// run's single restart file).
+/// The restart files of a coupled run's last checkpoint in `dir` with their writers, and the
+/// checkpoint's time \[s\]; the first file, `coupler.bin`, names the generation.
 fn generation(dir: &Path, case: &Case) -> Result<(Vec<(PathBuf, String)>, f64), ExtendError> {
     let scene = case.derived().scene;
     let missing = |path: PathBuf, why| ExtendError::NoCheckpoint {
@@ -133,44 +142,30 @@ fn generation(dir: &Path, case: &Case) -> Result<(Vec<(PathBuf, String)>, f64), 
         path,
         why,
     };
-    if scene.fluid && scene.solid {
-        let coupler = checkpoint::dir(dir).join(checkpoint::COUPLER_FILE);
-        if !coupler.is_file() {
-            return Err(missing(
-                coupler,
-                "a coupled run writes one every run.checkpoint_interval and when interrupted",
-            ));
-        }
-        // The coupler's file names the generation.
-        let header = checkpoint::read_header(&coupler)?;
-        let solid = Participant::solid_of(case).name();
-        let mut files = vec![(coupler, crate::fsi_run::COUPLER.to_owned())];
-        for name in [FLUID, solid] {
-            files.push((
-                checkpoint::participant_file(dir, name, header.window),
-                name.to_owned(),
-            ));
-        }
-        Ok((files, header.t))
-    } else if scene.fluid {
-        let file = fluid_sph::standalone::restart_file(dir);
-        if !file.is_file() {
-            return Err(missing(
-                file,
-                "a fluid-only run writes one every run.checkpoint_interval and when interrupted",
-            ));
-        }
-        let t = checkpoint::read_header(&file)?.t;
-        Ok((
-            vec![(file, fluid_sph::standalone::PARTICIPANT.to_owned())],
-            t,
-        ))
-    } else {
-        Err(missing(
+    if !(scene.fluid && scene.solid) {
+        return Err(missing(
             checkpoint::dir(dir),
             "solid-only runs write no restart checkpoints",
-        ))
+        ));
     }
+    let coupler = checkpoint::dir(dir).join(checkpoint::COUPLER_FILE);
+    if !coupler.is_file() {
+        return Err(missing(
+            coupler,
+            "a coupled run writes one every run.checkpoint_interval and when interrupted",
+        ));
+    }
+    // The coupler's file names the generation.
+    let header = checkpoint::read_header(&coupler)?;
+    let solid = Participant::solid_of(case).name();
+    let mut files = vec![(coupler, crate::fsi_run::COUPLER.to_owned())];
+    for name in [FLUID, solid] {
+        files.push((
+            checkpoint::participant_file(dir, name, header.window),
+            name.to_owned(),
+        ));
+    }
+    Ok((files, header.t))
 }
 
 #[cfg(test)]

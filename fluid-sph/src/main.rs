@@ -2,7 +2,8 @@
 //! other fluid-only scenes), writing the run directory of DESIGN §9 and then `fsi report`'s
 //! report.md and plots. The run writes a restart checkpoint (`DIR/checkpoint/fluid-sph.bin`)
 //! every `run.checkpoint_interval` and when SIGINT/SIGTERM stops it; `fluid-sph run --resume
-//! DIR` continues it bit for bit.
+//! DIR` continues it bit for bit, and `fluid-sph run --resume DIR --set run.end_time=T` continues
+//! it past the end time it was made with, in the same directory.
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
@@ -31,8 +32,9 @@ enum Command {
         /// Run directory to create (must not exist or be empty).
         #[arg(long, required_unless_present = "resume", conflicts_with = "resume")]
         out: Option<PathBuf>,
-        /// Override a case value, e.g. `--set fluid.dx=0.005` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+        /// Override a case value, e.g. `--set fluid.dx=0.005` (repeatable). With --resume only
+        /// `--set run.end_time=T`, which continues a finished or stopped run past its end time.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Continue the run in this directory from its restart checkpoint (its own case.toml).
         #[arg(long, value_name = "RUN_DIR", conflicts_with = "case")]
@@ -82,8 +84,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let run_dir = fsi_reference::RunDir::open(&dir)
                 .with_context(|| format!("cannot resume: no run directory {}", dir.display()))?;
             let case_file = run_dir.file("case.toml");
-            let case_data = fsi_cases::Case::load(&case_file, &[])
+            let mut case_data = fsi_cases::Case::load(&case_file, &[])
                 .with_context(|| format!("cannot resume {}", dir.display()))?;
+            if !set.is_empty() {
+                case_data = extend(&run_dir, &case_file, case_data, &set, quiet)?;
+            }
             let store = FileRestartStore::new(&dir, &case_data);
             if !store.path().exists() {
                 bail!(
@@ -139,4 +144,46 @@ fn run(cli: Cli) -> Result<ExitCode> {
         return Ok(ExitCode::from(fsi_reference::signals::INTERRUPTED_EXIT));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--resume DIR --set run.end_time=T`: the run in `run_dir` (case `old`, read from
+/// `case_file`) continued to a later end time ([`standalone::extend`]); logged in log.txt.
+/// Returns the extended case.
+fn extend(
+    run_dir: &fsi_reference::RunDir,
+    case_file: &std::path::Path,
+    old: fsi_cases::Case,
+    set: &[String],
+    quiet: bool,
+) -> Result<fsi_cases::Case> {
+    let dir = run_dir.path();
+    for s in set {
+        let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
+        if key != "run.end_time" {
+            bail!(
+                "cannot resume {}: --set {s}: a resumed run may only change run.end_time (to \
+                 continue past it); to change {key}, start a new run",
+                dir.display()
+            );
+        }
+    }
+    let new = fsi_cases::Case::load(case_file, set)
+        .with_context(|| format!("cannot resume {}", dir.display()))?;
+    if new.run.end_time == old.run.end_time {
+        return Ok(new);
+    }
+    let t = standalone::extend(run_dir, &old, &new)
+        .with_context(|| format!("cannot resume {}", dir.display()))?;
+    let line = format!(
+        "extended from its checkpoint at t = {t} s: run.end_time {} -> {}",
+        old.run.end_time, new.run.end_time
+    );
+    if !quiet {
+        eprintln!("fluid-sph: {}: {line}", dir.display());
+    }
+    run_dir
+        .log_writer()
+        .and_then(|mut log| log.from(standalone::PARTICIPANT, &line))
+        .with_context(|| format!("cannot write the log of {}", dir.display()))?;
+    Ok(new)
 }

@@ -40,7 +40,8 @@
 //! continues bit for bit (`probes.csv` cut back to what it held at the checkpoint).
 //! [`FileRestartStore`] keeps it in `RUN/checkpoint/fluid-sph.bin`, in the container of
 //! `fsi_reference::restart`; `fluid-sph run --resume RUN` and `fsi run --resume RUN` (for
-//! fluid-only cases) continue from that file.
+//! fluid-only cases) continue from that file, and [`extend`] lets them continue past the end
+//! time the run was made with (`--resume RUN --set run.end_time=T`).
 
 use crate::SphError;
 use crate::coupling::FluidCheckpoint;
@@ -239,6 +240,88 @@ impl RestartStore for FileRestartStore {
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
+}
+
+/// Errors of [`extend`].
+#[derive(Debug, thiserror::Error)]
+pub enum ExtendError {
+    /// The extended case differs from the run's in more than `run.end_time`.
+    #[error(
+        "--resume {run_dir}: a resumed fluid-only run may only change run.end_time (to \
+         continue past it); for any other change start a new run"
+    )]
+    NotOnlyEndTime {
+        /// The run directory.
+        run_dir: PathBuf,
+    },
+    /// The run has no restart file to continue from.
+    #[error(
+        "--resume {run_dir}: no restart checkpoint {path} to continue from (a fluid-only run \
+         writes one every run.checkpoint_interval and when interrupted)"
+    )]
+    NoCheckpoint {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// The file looked for.
+        path: PathBuf,
+    },
+    /// The new end time is not after the saved state.
+    #[error(
+        "--resume {run_dir} --set run.end_time={end_time}: the run's last checkpoint is at \
+         t = {t} s ({path}); the new end time must be later than that"
+    )]
+    EndNotAfterCheckpoint {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// The requested end time \[s\].
+        end_time: f64,
+        /// The checkpoint's time \[s\].
+        t: f64,
+        /// The restart file read.
+        path: PathBuf,
+    },
+    /// The restart file could not be read or re-stamped.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// case.toml could not be written.
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
+}
+
+/// Continues the fluid-only run in `run_dir` (its case `old`, as in its case.toml) under `new`,
+/// the same case with a later `run.end_time`: re-stamps [`restart_file`] with `new`'s case
+/// hash (payload unchanged, replaced atomically; a file already carrying it is left alone) and
+/// then writes `new` as case.toml, so a stop in between is repaired by repeating the call.
+/// Resume the run afterwards as usual. Returns the checkpoint's time \[s\]. Nothing is touched
+/// when `new` changes anything else or does not end after the checkpoint.
+pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<f64, ExtendError> {
+    let dir = run_dir.path();
+    let mut same_end = new.clone();
+    same_end.run.end_time = old.run.end_time;
+    if same_end.hash() != old.hash() {
+        return Err(ExtendError::NotOnlyEndTime {
+            run_dir: dir.to_path_buf(),
+        });
+    }
+    let path = restart_file(dir);
+    if !path.is_file() {
+        return Err(ExtendError::NoCheckpoint {
+            run_dir: dir.to_path_buf(),
+            path,
+        });
+    }
+    let t = restart::read_header(&path)?.t;
+    if new.run.end_time <= t {
+        return Err(ExtendError::EndNotAfterCheckpoint {
+            run_dir: dir.to_path_buf(),
+            end_time: new.run.end_time,
+            t,
+            path,
+        });
+    }
+    restart::restamp(&path, PARTICIPANT, old.hash(), new.hash())?;
+    run_dir.write_case(&new.to_toml_string())?;
+    Ok(t)
 }
 
 fn say(log: &mut LogWriter, opts: &StandaloneOptions, text: &str) -> Result<(), RunDirError> {

@@ -194,6 +194,89 @@ fn a_run_stopped_by_ctrl_c_continues_with_resume_to_the_uninterrupted_result() {
     );
 }
 
+/// `fluid-sph run` on CFD2 as [`start_short_cfd2`], to `end_time`, waited for.
+fn short_cfd2_to(out: &Path, end_time: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fluid-sph"))
+        .arg("run")
+        .arg(fsi_cases::bundled_case_path("cfd2"))
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", "1", "--no-vtk", "--quiet"])
+        .args(["--set", &format!("run.end_time={end_time}")])
+        .args(["--set", "run.probe_interval=0.002"])
+        .args(["--set", "run.checkpoint_interval=0.05"])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_finished_run_resumed_with_a_later_end_time_ends_as_a_run_made_to_that_time() {
+    let dir = scratch("extend");
+    let reference = dir.with_file_name("reference");
+    let o = short_cfd2_to(&reference, "0.2");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // To 0.13 s: its last checkpoint is at 0.1 s, so the resume also cuts off about 15 probe rows.
+    let out = dir.with_file_name("short");
+    let o = short_cfd2_to(&out, "0.13");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: PathBuf| std::fs::read(p).unwrap();
+    let resume = |set: &str| {
+        Command::new(env!("CARGO_BIN_EXE_fluid-sph"))
+            .args(["run", "--resume", out.to_str().unwrap(), "--set", set])
+            .args(["--threads", "1", "--no-vtk", "--quiet"])
+            .output()
+            .unwrap()
+    };
+
+    // Refusals touch nothing.
+    let (case, restart) = (
+        read(out.join("case.toml")),
+        read(out.join("checkpoint/fluid-sph.bin")),
+    );
+    for (set, says) in [
+        ("fluid.dx=0.005", "may only change run.end_time"),
+        (
+            "run.end_time=0.05",
+            "the run's last checkpoint is at t = 0.1",
+        ),
+    ] {
+        let o = resume(set);
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "--set {set} was accepted: {said}");
+        assert!(said.contains(says), "--set {set}: {said}");
+        assert!(
+            read(out.join("case.toml")) == case,
+            "--set {set} changed case.toml"
+        );
+        assert!(
+            read(out.join("checkpoint/fluid-sph.bin")) == restart,
+            "--set {set} changed the restart file"
+        );
+    }
+
+    let o = resume("run.end_time=0.2");
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{said}");
+    for f in ["case.toml", "probes.csv"] {
+        assert!(
+            read(out.join(f)) == read(reference.join(f)),
+            "{f} of the extended run differs from the run made to 0.2 s"
+        );
+    }
+    let (a, b) = (summary(&out), summary(&reference));
+    assert_eq!(a["status"], "ok", "{a}");
+    assert_eq!(a["drag"], b["drag"]);
+    assert_eq!(a["fluid"]["steps"], b["fluid"]["steps"]);
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    // (the checkpoint is at the first step that reaches 0.1 s)
+    assert!(
+        log.lines()
+            .any(|l| l.contains("extended from its checkpoint at t = 0.100")
+                && l.ends_with("s: run.end_time 0.13 -> 0.2")),
+        "{log}"
+    );
+}
+
 #[test]
 fn resume_without_a_checkpoint_is_refused_naming_the_file() {
     let out = scratch("resume-none");
