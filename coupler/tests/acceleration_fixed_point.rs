@@ -523,3 +523,92 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
         assert_eq!(cmds, expected, "{name}");
     }
 }
+
+/// [`LinearPair`] whose fluid fails (a solver failure, as a blow-up is reported) at
+/// sub-iteration `fail_at` of every window.
+struct FailingPair<'a> {
+    inner: LinearPair<'a>,
+    fail_at: u64,
+}
+
+impl Partitioned for FailingPair<'_> {
+    fn fluid_name(&self) -> &str {
+        self.inner.fluid_name()
+    }
+    fn solid_name(&self) -> &str {
+        self.inner.solid_name()
+    }
+    fn advance_fluid(
+        &mut self,
+        w: &Window,
+        k: u64,
+        x: &[f64],
+        loads: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        if k == self.fail_at {
+            return Err(TransportError::Remote {
+                participant: "fluid".into(),
+                command: "advance",
+                code: fsi_coupler::protocol::ErrorCode::SolverFailure,
+                message: "fluid blow-up".into(),
+            });
+        }
+        self.inner.advance_fluid(w, k, x, loads)
+    }
+    fn advance_solid(
+        &mut self,
+        w: &Window,
+        k: u64,
+        loads: &[f64],
+        x_tilde: &mut Vec<f64>,
+    ) -> Result<(), TransportError> {
+        self.inner.advance_solid(w, k, loads, x_tilde)
+    }
+    fn accept(&mut self, w: &Window) -> Result<(), TransportError> {
+        self.inner.accept(w)
+    }
+}
+
+/// The error of a participant that fails at sub-iteration `fail_at` of window 0 under
+/// constant relaxation `omega`.
+fn failure_at(p: &Problem, omega: f64, fail_at: u64) -> CouplingError {
+    let mut pair = FailingPair {
+        inner: LinearPair::new(p),
+        fail_at,
+    };
+    let prm = params(AccelerationParams::Constant { omega });
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    cl.advance_window(&mut pair, window(0)).unwrap_err()
+}
+
+#[test]
+fn a_participant_failing_in_a_diverging_window_is_reported_with_the_residuals() {
+    let p = Problem::new();
+    // Above the stability limit (2/18): the residual grows before the fluid fails.
+    let err = failure_at(&p, 0.12, 40);
+    let CouplingError::Participant {
+        iteration, trend, ..
+    } = &err
+    else {
+        panic!("not a participant failure: {err}");
+    };
+    assert_eq!(*iteration, 40);
+    assert_eq!(trend.iterations, 40, "{trend:?}");
+    assert!(trend.diverging(), "{trend:?}");
+    let said = err.to_string();
+    assert!(said.contains("fluid blow-up"), "{said}");
+    eprintln!("{said}");
+    assert!(
+        said.contains("before that the coupling iteration was diverging")
+            && said.contains(&format!("at iteration {}", trend.smallest.1))
+            && said.contains("at iteration 39"),
+        "{said}"
+    );
+    // Below it the residual falls: the failure is the participant's own, said as before.
+    let err = failure_at(&p, 0.08, 10);
+    let said = err.to_string();
+    assert!(said.contains("fluid blow-up"), "{said}");
+    assert!(!said.contains("diverging"), "{said}");
+    // At the first iteration there is no trend to report.
+    assert!(!failure_at(&p, 0.12, 0).to_string().contains("diverging"));
+}

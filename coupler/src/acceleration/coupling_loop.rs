@@ -186,8 +186,10 @@ impl<T: CouplerTransport> Partitioned for RemotePair<T> {
 /// Why the coupling stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum CouplingError {
-    /// A participant failed or died (the source names it).
-    #[error("window {window} (t = {t:.6} s), iteration {iteration}: {source}")]
+    /// A participant failed or died (the source names it). If the window's sub-iterations
+    /// were diverging before that, `trend` says so: the failure is then most likely the
+    /// coupling's, not the participant's own.
+    #[error("window {window} (t = {t:.6} s), iteration {iteration}: {source}{trend}")]
     Participant {
         /// Window index.
         window: u64,
@@ -198,6 +200,9 @@ pub enum CouplingError {
         /// What the transport reported.
         #[source]
         source: TransportError,
+        /// The residuals of the window's sub-iterations before the failure (boxed: it would
+        /// make every `Result` of the coupling large).
+        trend: Box<ResidualTrend>,
     },
     /// The iteration cap was reached under [`CapPolicy::Strict`].
     #[error(
@@ -250,6 +255,89 @@ pub enum CouplingError {
     /// An invalid coupling parameter.
     #[error("coupling parameter: {0}")]
     Parameter(String),
+}
+
+/// The residuals of one window's sub-iterations so far, as an error reports them: its
+/// [`Display`](std::fmt::Display) is empty unless the iteration was diverging, that is the last
+/// residual ‖r‖₂ = ‖x̃ − x‖₂ (over the primary fields) is more than
+/// [`ResidualTrend::DIVERGING`] times the smallest one before it. (The absolute residual, not
+/// the relative one: as a diverging mode takes over x̃, ‖r‖₂/‖x̃‖₂ levels off near 1.) A
+/// secant method (Aitken, IQN-ILS) whose residuals reach the level at which a participant's
+/// answer stops being smooth can do that; docs/sweep.md ("Windows down to one fluid step")
+/// shows Aitken's factor changing sign from iteration to iteration there until the fluid blew
+/// up.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ResidualTrend {
+    /// Iterations measured (0: none).
+    pub iterations: usize,
+    /// ‖r‖₂ of iteration 0 (units of the interface data, m).
+    pub first: f64,
+    /// The smallest ‖r‖₂, and its iteration.
+    pub smallest: (f64, usize),
+    /// ‖r‖₂ of the last measured iteration.
+    pub last: f64,
+    /// Relative residual ‖r‖₂/‖x̃‖₂ of the last measured iteration (the largest over the
+    /// primary fields).
+    pub last_relative: f64,
+}
+
+impl ResidualTrend {
+    /// Growth of ‖r‖₂ over its smallest value that counts as diverging.
+    pub const DIVERGING: f64 = 10.0;
+
+    /// The trend of `history` (the window's iterations so far).
+    pub fn of(history: &[IterationRecord]) -> Self {
+        let norm = |r: &IterationRecord| {
+            r.fields
+                .iter()
+                .filter(|f| f.primary)
+                .map(|f| f.residual * f.residual)
+                .sum::<f64>()
+                .sqrt()
+        };
+        let (Some(first), Some(last)) = (history.first(), history.last()) else {
+            return Self::default();
+        };
+        let smallest = history
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (norm(r), k))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+        Self {
+            iterations: history.len(),
+            first: norm(first),
+            smallest,
+            last: norm(last),
+            last_relative: last.max_relative,
+        }
+    }
+
+    /// Whether the last ‖r‖₂ is more than [`Self::DIVERGING`] times the smallest.
+    pub fn diverging(&self) -> bool {
+        self.iterations >= 2 && self.last > Self::DIVERGING * self.smallest.0
+    }
+}
+
+impl std::fmt::Display for ResidualTrend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.diverging() {
+            return Ok(());
+        }
+        write!(
+            f,
+            "; before that the coupling iteration was diverging: residual ‖x̃ − x‖₂ {:.1e} at \
+             iteration 0, {:.1e} at iteration {}, {:.1e} at iteration {} (relative {:.1e}): a \
+             relaxation too large for the added mass, or a secant acceleration fed with \
+             residuals below what the participants resolve (docs/sweep.md, \"Windows down to \
+             one fluid step\": there Aitken from coupling.omega = 1.0, or IQN-ILS, held)",
+            self.first,
+            self.smallest.0,
+            self.smallest.1,
+            self.last,
+            self.iterations - 1,
+            self.last_relative
+        )
+    }
 }
 
 /// The measures of one sub-iteration.
@@ -471,21 +559,23 @@ impl CouplingLoop {
         window: Window,
     ) -> Result<WindowRecord, CouplingError> {
         let n = self.layout.len();
-        let participant = |iteration: u64| {
+        let participant = |iteration: u64, history: &[IterationRecord]| {
+            let trend = Box::new(ResidualTrend::of(history));
             move |source| CouplingError::Participant {
                 window: window.index,
                 t: window.t,
                 iteration,
                 source,
+                trend,
             }
         };
         self.history.predict(self.params.predictor, &mut self.x);
-        let mut history = Vec::new();
+        let mut history: Vec<IterationRecord> = Vec::new();
         let mut k = 0usize;
         let status = loop {
             let it = k as u64;
             pair.advance_fluid(&window, it, &self.x, &mut self.loads)
-                .map_err(participant(it))?;
+                .map_err(participant(it, &history))?;
             if let Some(bad) = self.loads.iter().position(|v| !v.is_finite()) {
                 return Err(CouplingError::Diverged {
                     window: window.index,
@@ -495,7 +585,7 @@ impl CouplingLoop {
                 });
             }
             pair.advance_solid(&window, it, &self.loads, &mut self.x_tilde)
-                .map_err(participant(it))?;
+                .map_err(participant(it, &history))?;
             if self.x_tilde.len() != n {
                 return Err(CouplingError::Length {
                     participant: pair.solid_name().to_owned(),
@@ -562,7 +652,7 @@ impl CouplingLoop {
             std::mem::swap(&mut self.x, &mut self.x_next);
         };
         pair.accept(&window)
-            .map_err(participant(k.saturating_sub(1) as u64))?;
+            .map_err(participant(k.saturating_sub(1) as u64, &[]))?;
         if let Some(acc) = self.acceleration.as_mut() {
             acc.accept_window();
         }

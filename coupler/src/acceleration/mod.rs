@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 
 pub use coupling_loop::{
     CouplingError, CouplingLoop, CouplingLoopState, CouplingStats, IterationRecord, Partitioned,
-    RemotePair, Window, WindowRecord, WindowStatus,
+    RemotePair, ResidualTrend, Window, WindowRecord, WindowStatus,
 };
 
 /// One named block of the interface vector.
