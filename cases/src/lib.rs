@@ -132,6 +132,7 @@
 
 #![warn(missing_docs)]
 
+pub mod changes;
 mod derived;
 mod describe;
 mod error;

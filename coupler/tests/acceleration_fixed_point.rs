@@ -89,13 +89,15 @@ impl Problem {
     }
 }
 
-/// The two "participants" in one object, counting the calls.
+/// The two "participants" in one object, counting the calls; with `fail_at`, the fluid fails
+/// (a solver failure, as a blow-up is reported) at that sub-iteration of every window.
 struct LinearPair<'a> {
     p: &'a Problem,
     fluid_calls: usize,
     solid_calls: usize,
     restores: usize,
     accepts: usize,
+    fail_at: Option<u64>,
 }
 
 impl<'a> LinearPair<'a> {
@@ -106,6 +108,7 @@ impl<'a> LinearPair<'a> {
             solid_calls: 0,
             restores: 0,
             accepts: 0,
+            fail_at: None,
         }
     }
 }
@@ -124,6 +127,14 @@ impl Partitioned for LinearPair<'_> {
         x: &[f64],
         loads: &mut Vec<f64>,
     ) -> Result<(), TransportError> {
+        if self.fail_at == Some(k) {
+            return Err(TransportError::Remote {
+                participant: "fluid".into(),
+                command: "advance",
+                code: fsi_coupler::protocol::ErrorCode::SolverFailure,
+                message: "fluid blow-up".into(),
+            });
+        }
         self.fluid_calls += 1;
         // A sub-iteration k ≥ 1 starts again from the window's start.
         self.restores += usize::from(k > 0);
@@ -524,57 +535,12 @@ fn remote_pair_over_in_process_transport_matches_the_local_pair() {
     }
 }
 
-/// [`LinearPair`] whose fluid fails (a solver failure, as a blow-up is reported) at
-/// sub-iteration `fail_at` of every window.
-struct FailingPair<'a> {
-    inner: LinearPair<'a>,
-    fail_at: u64,
-}
-
-impl Partitioned for FailingPair<'_> {
-    fn fluid_name(&self) -> &str {
-        self.inner.fluid_name()
-    }
-    fn solid_name(&self) -> &str {
-        self.inner.solid_name()
-    }
-    fn advance_fluid(
-        &mut self,
-        w: &Window,
-        k: u64,
-        x: &[f64],
-        loads: &mut Vec<f64>,
-    ) -> Result<(), TransportError> {
-        if k == self.fail_at {
-            return Err(TransportError::Remote {
-                participant: "fluid".into(),
-                command: "advance",
-                code: fsi_coupler::protocol::ErrorCode::SolverFailure,
-                message: "fluid blow-up".into(),
-            });
-        }
-        self.inner.advance_fluid(w, k, x, loads)
-    }
-    fn advance_solid(
-        &mut self,
-        w: &Window,
-        k: u64,
-        loads: &[f64],
-        x_tilde: &mut Vec<f64>,
-    ) -> Result<(), TransportError> {
-        self.inner.advance_solid(w, k, loads, x_tilde)
-    }
-    fn accept(&mut self, w: &Window) -> Result<(), TransportError> {
-        self.inner.accept(w)
-    }
-}
-
 /// The error of a participant that fails at sub-iteration `fail_at` of window 0 under
 /// constant relaxation `omega`.
 fn failure_at(p: &Problem, omega: f64, fail_at: u64) -> CouplingError {
-    let mut pair = FailingPair {
-        inner: LinearPair::new(p),
-        fail_at,
+    let mut pair = LinearPair {
+        fail_at: Some(fail_at),
+        ..LinearPair::new(p)
     };
     let prm = params(AccelerationParams::Constant { omega });
     let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
@@ -597,7 +563,6 @@ fn a_participant_failing_in_a_diverging_window_is_reported_with_the_residuals() 
     assert!(trend.diverging(), "{trend:?}");
     let said = err.to_string();
     assert!(said.contains("fluid blow-up"), "{said}");
-    eprintln!("{said}");
     assert!(
         said.contains("before that the coupling iteration was diverging")
             && said.contains(&format!("at iteration {}", trend.smallest.1))

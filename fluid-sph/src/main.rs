@@ -147,8 +147,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 /// `--resume DIR --set run.end_time=T`: the run in `run_dir` (case `old`, read from
-/// `case_file`) continued to a later end time ([`standalone::extend`]); logged in log.txt.
-/// Returns the extended case.
+/// `case_file`) continued to a later end time ([`standalone::extend`], which refuses any other
+/// change); logged in log.txt. Returns the extended case.
 fn extend(
     run_dir: &fsi_reference::RunDir,
     case_file: &std::path::Path,
@@ -157,23 +157,13 @@ fn extend(
     quiet: bool,
 ) -> Result<fsi_cases::Case> {
     let dir = run_dir.path();
-    for s in set {
-        let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
-        if key != "run.end_time" {
-            bail!(
-                "cannot resume {}: --set {s}: a resumed run may only change run.end_time (to \
-                 continue past it); to change {key}, start a new run",
-                dir.display()
-            );
-        }
-    }
     let new = fsi_cases::Case::load(case_file, set)
         .with_context(|| format!("cannot resume {}", dir.display()))?;
-    if new.run.end_time == old.run.end_time {
+    let Some(t) = standalone::extend(run_dir, &old, &new)
+        .with_context(|| format!("cannot resume {}", dir.display()))?
+    else {
         return Ok(new);
-    }
-    let t = standalone::extend(run_dir, &old, &new)
-        .with_context(|| format!("cannot resume {}", dir.display()))?;
+    };
     let line = format!(
         "extended from its checkpoint at t = {t} s: run.end_time {} -> {}",
         old.run.end_time, new.run.end_time

@@ -247,12 +247,19 @@ impl RestartStore for FileRestartStore {
 pub enum ExtendError {
     /// The extended case differs from the run's in more than `run.end_time`.
     #[error(
-        "--resume {run_dir}: a resumed fluid-only run may only change run.end_time (to \
-         continue past it); for any other change start a new run"
+        "--resume {run_dir}: `{key}` is {old} in the run's case.toml but {new} here; a resumed \
+         run may only change run.end_time (to continue past it); to change {key}, start a new \
+         run"
     )]
     NotOnlyEndTime {
         /// The run directory.
         run_dir: PathBuf,
+        /// The dotted key.
+        key: String,
+        /// The run's value.
+        old: String,
+        /// The requested value.
+        new: String,
     },
     /// The run has no restart file to continue from.
     #[error(
@@ -292,15 +299,21 @@ pub enum ExtendError {
 /// the same case with a later `run.end_time`: re-stamps [`restart_file`] with `new`'s case
 /// hash (payload unchanged, replaced atomically; a file already carrying it is left alone) and
 /// then writes `new` as case.toml, so a stop in between is repaired by repeating the call.
-/// Resume the run afterwards as usual. Returns the checkpoint's time \[s\]. Nothing is touched
-/// when `new` changes anything else or does not end after the checkpoint.
-pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<f64, ExtendError> {
+/// Resume the run afterwards as usual. Returns the checkpoint's time \[s\], or `None` when
+/// `new` equals `old` (nothing to do). Nothing is touched when `new` changes anything else or
+/// does not end after the checkpoint.
+pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<Option<f64>, ExtendError> {
     let dir = run_dir.path();
-    let mut same_end = new.clone();
-    same_end.run.end_time = old.run.end_time;
-    if same_end.hash() != old.hash() {
+    let changes = fsi_cases::changes::case_changes(old, new);
+    if changes.is_empty() {
+        return Ok(None);
+    }
+    if let Some(c) = changes.into_iter().find(|c| c.key != "run.end_time") {
         return Err(ExtendError::NotOnlyEndTime {
             run_dir: dir.to_path_buf(),
+            key: c.key,
+            old: c.from,
+            new: c.to,
         });
     }
     let path = restart_file(dir);
@@ -321,7 +334,7 @@ pub fn extend(run_dir: &RunDir, old: &Case, new: &Case) -> Result<f64, ExtendErr
     }
     restart::restamp(&path, PARTICIPANT, old.hash(), new.hash())?;
     run_dir.write_case(&new.to_toml_string())?;
-    Ok(t)
+    Ok(Some(t))
 }
 
 fn say(log: &mut LogWriter, opts: &StandaloneOptions, text: &str) -> Result<(), RunDirError> {
