@@ -240,6 +240,11 @@ impl Case {
                 1.0,
                 "relaxation factor, constant or Aitken's initial",
             )?;
+            c.non_negative(
+                "coupling.staggering_limit",
+                coupling.staggering_limit,
+                "explicit scheme: limit of the median staggering residual, 0 = off",
+            )?;
         }
         check_scene(&c, self)
     }

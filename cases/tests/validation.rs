@@ -485,6 +485,23 @@ fn coupling_tolerances_and_relaxation_are_range_checked() {
         "0",
         "must be >= 1",
     );
+    assert_invalid(
+        &with("staggering_limit = -0.01"),
+        "coupling.staggering_limit",
+        "-0.01",
+        "must be >= 0 (explicit scheme",
+    );
+    // 0 switches the watch off; the default is not written back, so the case hash of a
+    // case that does not set it is what it was before the key existed.
+    let off = Case::from_toml_str(&with("staggering_limit = 0"), ORIGIN).unwrap();
+    assert_eq!(off.coupling.as_ref().map(|c| c.staggering_limit), Some(0.0));
+    assert!(off.to_toml_string().contains("staggering_limit = 0"));
+    let default = Case::from_toml_str(FSI, ORIGIN).unwrap();
+    assert_eq!(
+        default.coupling.as_ref().map(|c| c.staggering_limit),
+        Some(1e-2)
+    );
+    assert!(!default.to_toml_string().contains("staggering_limit"));
 }
 
 // ---- solid numerics ----

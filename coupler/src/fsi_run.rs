@@ -21,7 +21,7 @@ use fsi_reference::{
 
 use crate::acceleration::{
     AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingLoopState, CouplingParams,
-    Field, InterfaceLayout, Predictor, RemotePair, Scheme, Window,
+    Field, InterfaceLayout, Predictor, RemotePair, Scheme, StaggeringParams, Window,
 };
 use crate::checkpoint;
 use crate::launch::{LaunchError, Participant, ParticipantProcess};
@@ -136,6 +136,10 @@ pub fn coupling_params(case: &Case) -> Result<(CouplingParams, f64), FsiRunError
             CasePredictor::Constant => Predictor::Constant,
             CasePredictor::Linear => Predictor::Linear,
             CasePredictor::Quadratic => Predictor::Quadratic,
+        },
+        staggering: StaggeringParams {
+            limit: c.staggering_limit,
+            ..StaggeringParams::default()
         },
     };
     Ok((params, c.window))
@@ -267,6 +271,7 @@ pub fn run_coupled(
                 iterations_mean: 0.0,
                 iterations_max: 0,
                 unconverged_windows: 0,
+                staggering_residual: None,
             });
             run_dir.write_summary(&summary)?;
             if summary.status == RunStatus::Interrupted {
@@ -902,6 +907,7 @@ fn coupling_summary(case: &Case, scheme: &CouplingLoop) -> CouplingSummary {
         iterations_mean: st.iterations_mean(),
         iterations_max: st.iterations_max as u64,
         unconverged_windows: st.unconverged_windows as u64,
+        staggering_residual: scheme.staggering_median(),
     }
 }
 

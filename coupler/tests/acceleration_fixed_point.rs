@@ -13,7 +13,7 @@ use std::sync::mpsc;
 
 use fsi_coupler::acceleration::{
     AccelerationParams, CapPolicy, CouplingError, CouplingLoop, CouplingParams, InterfaceLayout,
-    Partitioned, Predictor, RemotePair, Scheme, Window, WindowStatus,
+    Partitioned, Predictor, RemotePair, Scheme, StaggeringParams, Window, WindowStatus,
 };
 use fsi_coupler::protocol::Command;
 use fsi_coupler::transport::in_process::InProcessHub;
@@ -80,6 +80,31 @@ impl Problem {
         let pb = self.reflect(&self.b(window));
         let y: Vec<f64> = pb.iter().zip(&self.d).map(|(a, l)| a / (1.0 - l)).collect();
         self.reflect(&y)
+    }
+
+    /// A stationary problem (b_n = b₀) for explicit staggering, x̃_n = A x̃_{n−1} + b₀ with
+    /// the constant predictor: its error in eigenmode i is multiplied by λ_i = −m/(i+1)² per
+    /// window, so the staggering is stable for m < 1 and unstable in mode 0 for m > 1. b₀ has
+    /// the component `seed` along mode 0 (and 1 + sin(0.7 i) along mode i ≥ 1), so an
+    /// instability starts from far below the solution and grows as mᵏ (noise seeds the
+    /// added-mass instability of a real run the same way).
+    fn stationary(added_mass: f64, seed: f64) -> Self {
+        let mut p = Self::new();
+        p.d = (0..N)
+            .map(|i| -added_mass / ((i + 1) * (i + 1)) as f64)
+            .collect();
+        let c: Vec<f64> = (0..N)
+            .map(|i| {
+                if i == 0 {
+                    seed
+                } else {
+                    1.0 + (i as f64 * 0.7).sin()
+                }
+            })
+            .collect();
+        p.b0 = p.reflect(&c);
+        p.b1 = vec![0.0; N];
+        p
     }
 
     fn omega_opt(&self) -> f64 {
@@ -168,6 +193,7 @@ fn params(acceleration: AccelerationParams) -> CouplingParams {
         max_iterations: 2000,
         on_cap: CapPolicy::Lenient,
         predictor: Predictor::Constant,
+        staggering: StaggeringParams::default(),
     }
 }
 
@@ -576,4 +602,65 @@ fn a_participant_failing_in_a_diverging_window_is_reported_with_the_residuals() 
     assert!(!said.contains("diverging"), "{said}");
     // At the first iteration there is no trend to report.
     assert!(!failure_at(&p, 0.12, 0).to_string().contains("diverging"));
+}
+
+/// `windows` explicit windows of `p` from x = 0 with the staggering watch at `limit`: the
+/// error, if any, and the loop.
+fn staggered(p: &Problem, limit: f64, windows: u64) -> (Option<CouplingError>, CouplingLoop) {
+    let mut pair = LinearPair::new(p);
+    let prm = CouplingParams {
+        scheme: Scheme::Explicit,
+        staggering: StaggeringParams {
+            limit,
+            ..StaggeringParams::default()
+        },
+        ..params(AccelerationParams::Constant { omega: 1.0 })
+    };
+    let mut cl = CouplingLoop::new(prm, InterfaceLayout::single(N), vec![0.0; N]).unwrap();
+    let err = (0..windows).find_map(|n| cl.advance_window(&mut pair, window(n)).err());
+    (err, cl)
+}
+
+#[test]
+fn explicit_staggering_that_turns_unstable_is_stopped_with_the_rise() {
+    // Stable (m = 0.9): the staggered values converge to x*, the staggering residual falls
+    // to round-off, the watch stays quiet.
+    let stable = Problem::stationary(0.9, 1e-9);
+    let (err, cl) = staggered(&stable, 1e-2, 400);
+    assert!(err.is_none(), "{err:?}");
+    assert!(rel_error(cl.interface(), &stable.solution(0)) < 1e-12);
+    assert!(cl.staggering_median().is_some_and(|m| m < 1e-12));
+
+    // Unstable (m = 1.2) from a 1e-9 seed: the stable modes die out within 20 windows while
+    // mode 0 grows 1.2× per window from ≈ 2e-10 of ‖x*‖, so the first 50-window median (its
+    // middle is window 25) is the lowest, ≈ 1e-7; r passes 1e-2 near window 97 and the median
+    // 25 windows later.
+    let unstable = Problem::stationary(1.2, 1e-9);
+    let (err, cl) = staggered(&unstable, 1e-2, 400);
+    let Some(CouplingError::ExplicitUnstable { window, t, rise }) = &err else {
+        panic!("not stopped by the watch: {err:?}");
+    };
+    assert!((100..160).contains(window), "window {window}");
+    assert!(
+        rise.median > 1e-2 && rise.lowest.0 < 1e-6 && rise.lowest.1 == 0.05,
+        "{rise:?}"
+    );
+    assert!((t - *window as f64 * 1e-3).abs() < 1e-12);
+    // Still finite and not far off: stopped long before the interface data blows up.
+    assert!(cl.interface().iter().all(|v| v.is_finite()));
+    assert!(rel_error(cl.interface(), &unstable.solution(0)) < 1.0);
+    let said = err.as_ref().map(ToString::to_string).unwrap_or_default();
+    assert!(
+        said.contains("explicit coupling is unstable")
+            && said.contains("over the last 50 windows")
+            && said.contains("coupling.scheme = \"aitken\""),
+        "{said}"
+    );
+
+    // Switched off, the same run goes on to 400 windows with a staggered value that is no
+    // solution at all.
+    let (err, cl) = staggered(&unstable, 0.0, 400);
+    assert!(err.is_none(), "{err:?}");
+    assert!(cl.staggering_median().is_some_and(|m| m > 1.0));
+    assert!(rel_error(cl.interface(), &unstable.solution(0)) > 1e6);
 }

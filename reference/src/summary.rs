@@ -122,6 +122,12 @@ pub struct CouplingSummary {
     pub iterations_max: u64,
     /// Windows that hit the iteration cap without converging.
     pub unconverged_windows: u64,
+    /// Explicit scheme: the median staggering residual ‖x̃ − x‖₂/‖x̃‖₂ of the last 50
+    /// windows (how far the accepted interface is from the one the fluid's loads belong to;
+    /// an implicit window would iterate it below `coupling.rel_tol`). Absent for the implicit
+    /// schemes and for runs of fewer windows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub staggering_residual: Option<f64>,
 }
 
 /// The comparison of one quantity with its reference row.
@@ -396,6 +402,7 @@ mod tests {
             iterations_mean: 4.2,
             iterations_max: 9,
             unconverged_windows: 0,
+            staggering_residual: None,
         });
         let table = ReferenceTable::embedded().unwrap();
         let mut r = ReferenceSection::default();

@@ -181,3 +181,64 @@ fn mach_0_2_runs_a_few_windows_with_finite_outputs() {
     assert_eq!(s["coupling"]["windows"], 20, "{s}");
     assert_outputs_finite(&out);
 }
+
+#[test]
+fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
+    // FSI2 (ρs/ρf = 10) at 0.4 ms windows, one fluid step each: the explicit staggering is
+    // unstable. Without the watch it runs to its end with the lift oscillating at ±9 kN
+    // (docs/sweep.md, "Windows down to one fluid step"); with it, the run stops once the
+    // 50-window median of ‖x̃ − x‖₂/‖x̃‖₂ has risen ten-fold past its lowest and above 1e-2,
+    // measured at t = 0.1076 s (window 269), before any participant fails.
+    let out = scratch_dir("stab-staggering").join("run");
+    let o = run_case(
+        "cases/fsi2.toml",
+        &out,
+        &[
+            "run.end_time=0.2",
+            "run.output_interval=0.05",
+            "coupling.scheme=explicit",
+            "coupling.window=0.0004",
+        ],
+    );
+    let s = text(&o);
+    assert!(!o.status.success(), "the explicit run survived:\n{s}");
+    assert!(!s.contains("panicked"), "{s}");
+    let summary = read_summary(&out);
+    assert_eq!(summary["status"], "failed", "{summary}");
+    let error = summary["error"].as_str().unwrap_or_default().to_owned();
+    assert!(
+        error.contains("explicit coupling is unstable")
+            && error.contains("over the last 50 windows")
+            && error.contains("coupling.staggering_limit = 1e-2"),
+        "{error}"
+    );
+    // When: the window's time, and the windows done before it in the summary.
+    let t_window = number_after(&error, "(t = ").unwrap_or(f64::NAN);
+    assert!((0.05..0.2).contains(&t_window), "{error}");
+    let windows = summary["coupling"]["windows"].as_u64().unwrap();
+    assert!(
+        (windows as f64 * 4e-4 - t_window).abs() < 1e-9,
+        "{windows} windows, stopped at {t_window}: {summary}"
+    );
+    // The median it stopped on is in the summary, above the limit.
+    let median = summary["coupling"]["staggering_residual"].as_f64().unwrap();
+    assert!(median > 1e-2, "{summary}");
+    assert_outputs_finite(&out);
+
+    // The same run with the watch off passes that time (it is the watch that stopped it).
+    let off = scratch_dir("stab-staggering-off").join("run");
+    let end = format!("run.end_time={:.4}", t_window + 0.004);
+    let o = run_case(
+        "cases/fsi2.toml",
+        &off,
+        &[
+            &end,
+            "run.output_interval=0.05",
+            "coupling.scheme=explicit",
+            "coupling.window=0.0004",
+            "coupling.staggering_limit=0",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(read_summary(&off)["status"], "ok");
+}

@@ -15,11 +15,14 @@
 //!    request is needed); at the iteration cap the window is an error
 //!    ([`CapPolicy::Strict`]) or accepted and marked unconverged ([`CapPolicy::Lenient`]).
 //!
-//! The explicit scheme is steps 1–3 and the acceptance (its residual is still measured and logged:
-//! it shows how far the staggered solution is from the coupled one).
+//! The explicit scheme is steps 1–3 and the acceptance. Its residual is still measured and
+//! logged (the staggering residual: how far the staggered solution is from the coupled one),
+//! and a [`StaggeringWatch`] stops the run with [`CouplingError::ExplicitUnstable`] once it
+//! has risen past its limit.
 
 use super::convergence::{FieldResidual, measure};
 use super::predictor::History;
+use super::staggering::{StaggeringRise, StaggeringWatch};
 use super::{Acceleration, CapPolicy, CouplingParams, InterfaceLayout, Scheme};
 use crate::protocol::{ADVANCE_MONITORS, Command, ProtocolError};
 use crate::transport::{CouplerLink, CouplerTransport, TransportError};
@@ -233,6 +236,23 @@ pub enum CouplingError {
         iteration: u64,
         /// Which quantity.
         what: String,
+    },
+    /// Explicit scheme: the staggering residual rose past its limit (the added-mass
+    /// instability of the staggered scheme; [`super::staggering`]).
+    #[error(
+        "window {window} (t = {t:.6} s): explicit coupling is unstable: {rise}; the solid's \
+         answer is that far from the interface the fluid was moved with, so loads and motion \
+         no longer belong to one solution (the added-mass instability of explicit staggering). \
+         Iterate the windows (coupling.scheme = \"aitken\" or \"iqn-ils\"), or set \
+         coupling.staggering_limit = 0 to run on"
+    )]
+    ExplicitUnstable {
+        /// Window index.
+        window: u64,
+        /// Window start (s).
+        t: f64,
+        /// The rise of the staggering residual.
+        rise: StaggeringRise,
     },
     /// A non-finite coefficient inside an acceleration.
     #[error("non-finite value in the acceleration: {0}")]
@@ -450,6 +470,8 @@ pub struct CouplingLoop {
     params: CouplingParams,
     layout: InterfaceLayout,
     acceleration: Option<Box<dyn Acceleration>>,
+    /// The explicit scheme's watch (None: implicit).
+    watch: Option<StaggeringWatch>,
     history: History,
     stats: CouplingStats,
     x: Vec<f64>,
@@ -474,14 +496,15 @@ impl CouplingLoop {
                 layout.len()
             )));
         }
-        let acceleration = match params.scheme {
-            Scheme::Explicit => None,
-            Scheme::Implicit => Some(params.acceleration.build(&layout)?),
+        let (acceleration, watch) = match params.scheme {
+            Scheme::Explicit => (None, Some(StaggeringWatch::new(params.staggering))),
+            Scheme::Implicit => (Some(params.acceleration.build(&layout)?), None),
         };
         Ok(Self {
             params,
             layout,
             acceleration,
+            watch,
             history: History::new(initial),
             stats: CouplingStats::default(),
             x: Vec::new(),
@@ -509,6 +532,13 @@ impl CouplingLoop {
     /// Totals so far.
     pub fn stats(&self) -> &CouplingStats {
         &self.stats
+    }
+
+    /// Explicit scheme: the median staggering residual ‖x̃ − x‖₂/‖x̃‖₂ over the last
+    /// [`StaggeringParams::span`](super::StaggeringParams::span) windows (None for the
+    /// implicit scheme, and before that many windows since the start or the restart).
+    pub fn staggering_median(&self) -> Option<f64> {
+        self.watch.as_ref().and_then(StaggeringWatch::median)
     }
 
     /// Everything the next window depends on (restart files): the converged interface data
@@ -618,6 +648,17 @@ impl CouplingLoop {
             });
             k += 1;
             let Some(acc) = self.acceleration.as_mut() else {
+                if let Some(rise) = self
+                    .watch
+                    .as_mut()
+                    .and_then(|w| w.push(window.t + window.dt, max_relative))
+                {
+                    return Err(CouplingError::ExplicitUnstable {
+                        window: window.index,
+                        t: window.t,
+                        rise,
+                    });
+                }
                 break WindowStatus::Explicit;
             };
             if m.converged {

@@ -10,7 +10,10 @@
 //!   [`constant_relaxation`], [`aitken`] (ω carried from window to window exactly as preCICE)
 //!   and [`iqn_ils`] (interface quasi-Newton, least-squares inverse Jacobian);
 //! * [`convergence`]: the relative residual test with an absolute floor, per field;
-//! * [`predictor`]: the first iterate of a window (constant or linear extrapolation);
+//! * [`predictor`]: the first iterate of a window (constant, linear or quadratic
+//!   extrapolation);
+//! * [`staggering`]: the staggering residual of explicit windows and the watch that stops an
+//!   explicit run whose staggering has become unstable;
 //! * [`coupling_loop`]: the driver [`CouplingLoop`] over a pair of participants behind the
 //!   [`Partitioned`] trait (fluid: x → loads, solid: loads → x̃), with the sub-iteration and Accept logic, the
 //!   iteration cap (strict or lenient) and a [`WindowRecord`] per window.
@@ -26,6 +29,7 @@ pub mod convergence;
 pub mod coupling_loop;
 pub mod iqn_ils;
 pub mod predictor;
+pub mod staggering;
 
 use std::ops::Range;
 
@@ -35,6 +39,7 @@ pub use coupling_loop::{
     CouplingError, CouplingLoop, CouplingLoopState, CouplingStats, IterationRecord, Partitioned,
     RemotePair, ResidualTrend, Window, WindowRecord, WindowStatus,
 };
+pub use staggering::{StaggeringParams, StaggeringRise, StaggeringWatch};
 
 /// One named block of the interface vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -347,6 +352,9 @@ pub struct CouplingParams {
     pub on_cap: CapPolicy,
     /// First iterate of each window; default constant.
     pub predictor: Predictor,
+    /// The watch over the staggering residual of the explicit scheme (unused by the implicit
+    /// one); default on, limit 1e-2 over 50 windows.
+    pub staggering: StaggeringParams,
 }
 
 impl Default for CouplingParams {
@@ -359,6 +367,7 @@ impl Default for CouplingParams {
             max_iterations: 50,
             on_cap: CapPolicy::Lenient,
             predictor: Predictor::Constant,
+            staggering: StaggeringParams::default(),
         }
     }
 }
@@ -383,6 +392,7 @@ impl CouplingParams {
                 "max_iterations must be ≥ 1".to_owned(),
             ));
         }
+        self.staggering.check().map_err(CouplingError::Parameter)?;
         Ok(())
     }
 }
