@@ -83,7 +83,7 @@
 //! strict = false                     # cap reached: error (true) or logged (false, default)
 //! omega = 0.5                        # constant / initial relaxation, in (0, 1]
 //! predictor = "linear"               # "constant" | "linear" (default) | "quadratic"
-//! staggering_limit = 1e-2            # explicit: stop once the staggering residual rises past this (0: off)
+//! staggering_limit = 3e-2            # explicit: stop once the staggering residual rises past this (0: off)
 //!
 //! [run]                              # required
 //! end_time = 10.0                    # s

@@ -418,7 +418,7 @@ pub struct Coupling {
     /// `"quadratic"` (extrapolated from the last three).
     #[serde(default)]
     pub predictor: Predictor,
-    /// `staggering_limit`, default 1e-2, ≥ 0 (0: off), explicit scheme only: the run stops
+    /// `staggering_limit`, default 3e-2, ≥ 0 (0: off), explicit scheme only: the run stops
     /// with a diagnosis once the median of the staggering residual ‖x̃ − x‖₂/‖x̃‖₂ over 50
     /// windows exceeds this and has risen more than 10 × above its lowest median (the
     /// coupler's `acceleration::staggering`). Written to `case.toml` only when changed.
@@ -430,7 +430,7 @@ pub struct Coupling {
 }
 
 fn default_staggering_limit() -> f64 {
-    1e-2
+    3e-2
 }
 
 fn is_default_staggering_limit(x: &f64) -> bool {

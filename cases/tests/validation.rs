@@ -499,7 +499,7 @@ fn coupling_tolerances_and_relaxation_are_range_checked() {
     let default = Case::from_toml_str(FSI, ORIGIN).unwrap();
     assert_eq!(
         default.coupling.as_ref().map(|c| c.staggering_limit),
-        Some(1e-2)
+        Some(3e-2)
     );
     assert!(!default.to_toml_string().contains("staggering_limit"));
 }

@@ -187,8 +187,8 @@ fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
     // FSI2 (ρs/ρf = 10) at 0.4 ms windows, one fluid step each: the explicit staggering is
     // unstable. Without the watch it runs to its end with the lift oscillating at ±9 kN
     // (docs/sweep.md, "Windows down to one fluid step"); with it, the run stops once the
-    // 50-window median of ‖x̃ − x‖₂/‖x̃‖₂ has risen ten-fold past its lowest and above 1e-2,
-    // measured at t = 0.1076 s (window 269), before any participant fails.
+    // 50-window median of ‖x̃ − x‖₂/‖x̃‖₂ has risen ten-fold past its lowest and above 3e-2,
+    // measured at t = 0.1088 s (window 272), before any participant fails.
     let out = scratch_dir("stab-staggering").join("run");
     let o = run_case(
         "cases/fsi2.toml",
@@ -209,7 +209,7 @@ fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
     assert!(
         error.contains("explicit coupling is unstable")
             && error.contains("over the last 50 windows")
-            && error.contains("coupling.staggering_limit = 1e-2"),
+            && error.contains("coupling.staggering_limit = 3e-2"),
         "{error}"
     );
     // When: the window's time, and the windows done before it in the summary.
@@ -222,7 +222,7 @@ fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
     );
     // The median it stopped on is in the summary, above the limit.
     let median = summary["coupling"]["staggering_residual"].as_f64().unwrap();
-    assert!(median > 1e-2, "{summary}");
+    assert!(median > 3e-2, "{summary}");
     assert_outputs_finite(&out);
 
     // The same run with the watch off passes that time (it is the watch that stopped it).

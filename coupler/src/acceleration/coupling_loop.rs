@@ -349,7 +349,8 @@ impl std::fmt::Display for ResidualTrend {
              iteration 0, {:.1e} at iteration {}, {:.1e} at iteration {} (relative {:.1e}): a \
              relaxation too large for the added mass, or a secant acceleration fed with \
              residuals below what the participants resolve (docs/sweep.md, \"Windows down to \
-             one fluid step\": there Aitken from coupling.omega = 1.0, or IQN-ILS, held)",
+             one fluid step\": where Aitken lost its way at windows of one or two fluid steps, \
+             IQN-ILS and windows of 0.25 ms or longer held)",
             self.first,
             self.smallest.0,
             self.smallest.1,

@@ -353,7 +353,7 @@ pub struct CouplingParams {
     /// First iterate of each window; default constant.
     pub predictor: Predictor,
     /// The watch over the staggering residual of the explicit scheme (unused by the implicit
-    /// one); default on, limit 1e-2 over 50 windows.
+    /// one); default on, limit 3e-2 over 50 windows.
     pub staggering: StaggeringParams,
 }
 

@@ -13,16 +13,19 @@
 //! scheme (Causin, Gerbeau & Nobile 2005; Förster, Wall & Ramm 2007) it grows from window to
 //! window until a participant blows up or the loads oscillate at the window's frequency.
 //!
-//! Measured on FSI2 at Δx = 0.01 from rest (docs/stability.md, "Explicit coupling's
-//! staggering residual"): in runs that stay stable (ρs/ρf = 100 and 30 at 1 ms windows,
-//! 100 at 0.4 ms) the median of r over 50 windows starts at 0.02–0.2 (the displacement is
-//! still nanometres) and falls to 3e-5–1e-3; in the unstable one (ρs/ρf = 10 at 0.4 ms, one
-//! fluid step per window) it falls to 2e-3 and then rises to 0.02 by t = 0.108 s and 0.04–0.13
-//! after, while the lift oscillates at ±9 kN. A level alone cannot tell the two apart (the
-//! stable start-ups sit higher than the unstable run's later windows); a rise can. So the
-//! watch trips when the median m_n of r over the last [`StaggeringParams::span`] windows is
-//! both above [`StaggeringParams::limit`] and more than [`StaggeringParams::growth`] times
-//! the lowest such median since the watch started:
+//! Measured on FSI2 at Δx = 0.01 from rest (docs/stability.md, "The staggering residual of
+//! explicit coupling"): in the runs that stay stable (ρs/ρf = 100, 30 and 10 at 1 ms windows,
+//! 100 at 0.4 ms, 10 at 2 ms) the median of r over 50 windows starts at 0.02–0.2 (the
+//! displacement is still nanometres), falls to 3e-5–1e-3 and rises again by up to 20× (to
+//! at most 3.1e-3, and to 1.4e-2 for a while at the end of the inflow ramp with the linear
+//! predictor) without the run going wrong; in the unstable ones (ρs/ρf = 10 at 0.4 and
+//! 0.5 ms, and at 1 ms without the plate's numerical damping, ρ∞ = 1) it rises 10–900×
+//! from 1e-3–2e-2 to 0.1–1.7 within 0.1 s while the lift oscillates at up to ±9 kN. A level
+//! alone cannot tell them apart (the stable start-ups sit higher than the unstable runs'
+//! later windows), nor can a rise alone; both together can. So the watch trips when the
+//! median m_n of r over the last [`StaggeringParams::span`] windows is both above
+//! [`StaggeringParams::limit`] and more than [`StaggeringParams::growth`] times the lowest
+//! such median since the watch started:
 //!
 //! m_n > max(limit, growth · min_{j ≤ n} m_j).
 //!
@@ -40,8 +43,9 @@ use serde::{Deserialize, Serialize};
 #[serde(default, deny_unknown_fields)]
 pub struct StaggeringParams {
     /// Level of the windowed median of the staggering residual (dimensionless, relative to
-    /// ‖x̃‖₂) above which a rise counts; default 1e-2 (case key `coupling.staggering_limit`).
-    /// 0 switches the watch off.
+    /// ‖x̃‖₂) above which a rise counts; default 3e-2 (case key `coupling.staggering_limit`):
+    /// twice the highest median of the stable runs measured, passed by the unstable ones
+    /// within 7 ms of taking off. 0 switches the watch off.
     pub limit: f64,
     /// Rise of the windowed median over its lowest value that counts as unstable
     /// (dimensionless, > 1); default 10.
@@ -53,7 +57,7 @@ pub struct StaggeringParams {
 impl Default for StaggeringParams {
     fn default() -> Self {
         Self {
-            limit: 1e-2,
+            limit: 3e-2,
             growth: 10.0,
             span: 50,
         }
