@@ -389,6 +389,9 @@ pub struct Row {
     pub it_max: u64,
     /// Windows accepted at the cap unconverged.
     pub unconverged: u64,
+    /// Explicit scheme: the median staggering residual ‖x̃ − x‖₂/‖x̃‖₂ of the last 50 windows
+    /// (`coupling.staggering_residual`); NaN for the implicit schemes.
+    pub staggering: f64,
     /// Fluid time steps of this run (0 where the summary has none, e.g. a failed run).
     pub fluid_steps: u64,
     /// Relative errors against Featflow (see [`METRICS`]); NaN if not measured.
@@ -512,6 +515,7 @@ pub fn read_row(dir: &Path, name: &str, reference: bool, cpu_s: f64, log: Option
         reference,
         cpu_s,
         dev: [f64::NAN; 2],
+        staggering: f64::NAN,
         ..Default::default()
     };
     if let Ok(case) = fsi_cases::Case::load(&dir.join("case.toml"), &[]) {
@@ -572,6 +576,7 @@ pub fn read_row(dir: &Path, name: &str, reference: bool, cpu_s: f64, log: Option
     r.it_mean = num(&s, "coupling.iterations_mean");
     r.it_max = num(&s, "coupling.iterations_max").max(0.0) as u64;
     r.unconverged = num(&s, "coupling.unconverged_windows").max(0.0) as u64;
+    r.staggering = num(&s, "coupling.staggering_residual");
     r.fluid_steps = (num(&s, "fluid.steps") - before_steps).max(0.0) as u64;
     for (k, (_, path, _)) in METRICS.iter().enumerate() {
         r.errors[k] = num(&s, path);
@@ -631,7 +636,7 @@ const CSV_HEADER: &str = "name,kind,scheme,window_s,rel_tol,omega,predictor,dx_m
 t0_s,t1_s,wall_s,cpu_s,wall_per_sim_s,cpu_per_sim_s,fluid_s,solid_s,transport_s,windows,it_mean,it_max,\
 unconverged,fluid_steps,fluid_s_per_solve,coupling_cost_s_per_sim_s,subiteration_cost_s_per_sim_s,\
 uy_amp_m,freq_hz,drag_mean,err_uy_amp,err_freq,err_drag_mean,dev_uy_max,dev_drag_rms,pareto_uy_amp,pareto_freq,\
-pareto_drag_mean,diagnosis";
+pareto_drag_mean,staggering_residual,diagnosis";
 
 /// sweep.csv (relative errors as fractions, times in seconds).
 pub fn csv(rows: &[Row]) -> String {
@@ -678,6 +683,7 @@ pub fn csv(rows: &[Row]) -> String {
             r.pareto[0].to_string(),
             r.pareto[1].to_string(),
             r.pareto[2].to_string(),
+            g(r.staggering),
             quote(&r.diagnosis),
         ];
         o.push_str(&cells.join(","));
@@ -729,7 +735,11 @@ pub fn markdown(rows: &[Row]) -> String {
             f(r.solid_s, 0),
             f(r.transport_s, 0),
             f(r.it_mean, 2),
-            r.it_max,
+            if r.staggering.is_finite() {
+                format!("{}; staggering residual {:.1e}", r.it_max, r.staggering)
+            } else {
+                r.it_max.to_string()
+            },
             if r.fluid_steps == 0 && r.status != "ok" {
                 String::new()
             } else {
@@ -1200,6 +1210,51 @@ mod tests {
         // RMS Δdrag = 2 over the mean drag 100.
         assert!((deviation(&p, &base, "drag", true) - 0.02).abs() < 1e-12);
         assert!(deviation(&p, &base, "nope", false).is_nan());
+    }
+
+    #[test]
+    fn an_explicit_row_shows_its_staggering_residual_and_an_implicit_one_none() {
+        let explicit = Row {
+            name: "scheme-explicit".into(),
+            scheme: "explicit".into(),
+            status: "ok".into(),
+            it_mean: 1.0,
+            it_max: 1,
+            staggering: 4.2e-5,
+            ..Default::default()
+        };
+        let implicit = Row {
+            name: "baseline".into(),
+            scheme: "aitken".into(),
+            status: "ok".into(),
+            staggering: f64::NAN,
+            ..Default::default()
+        };
+        let rows = [explicit, implicit];
+        let md = markdown(&rows);
+        assert!(
+            md.contains("| 1.00 (1; staggering residual 4.2e-5) |"),
+            "{md}"
+        );
+        assert_eq!(md.matches("staggering residual").count(), 1, "{md}");
+        let table = csv(&rows);
+        let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+        let col = header
+            .iter()
+            .position(|h| *h == "staggering_residual")
+            .unwrap();
+        let cells = |line: usize| {
+            table
+                .lines()
+                .nth(line)
+                .unwrap()
+                .split(',')
+                .nth(col)
+                .unwrap()
+                .to_owned()
+        };
+        assert_eq!(cells(1), "0.000042");
+        assert_eq!(cells(2), "");
     }
 
     #[test]
