@@ -678,7 +678,12 @@ fn participant(which: ParticipantCommand) -> Result<ExitCode> {
             }
         };
         if end == fsi_coupler::transport::ServeEnd::TerminationRequested {
-            bail!("{name}: stopped by a termination signal");
+            // The coupler sends SIGTERM to its participants when a run ends early (its own
+            // error, Ctrl-C); say so, so that this line is not read as a second failure.
+            bail!(
+                "{name}: stopped by a termination signal (the coupler ends its participants so \
+                 when the run stops early; the run's own message follows)"
+            );
         }
         return Ok(ExitCode::SUCCESS);
     }
