@@ -42,6 +42,18 @@ fn assert_outputs_finite(dir: &Path) {
     assert!(r.is_clean(), "{}", r.describe(10));
 }
 
+/// A run that must have failed with a diagnosis: non-zero exit, no panic, `summary.json`
+/// status `failed`. Returns the summary and its `error`.
+fn failed_with_diagnosis(o: &std::process::Output, out: &Path) -> (serde_json::Value, String) {
+    let s = text(o);
+    assert!(!o.status.success(), "the run survived:\n{s}");
+    assert!(!s.contains("panicked"), "{s}");
+    let summary = read_summary(out);
+    assert_eq!(summary["status"], "failed", "{summary}");
+    let error = summary["error"].as_str().unwrap_or_default().to_owned();
+    (summary, error)
+}
+
 /// The number after `needle` in `s` (e.g. the time in "t = 0.012 s").
 fn number_after(s: &str, needle: &str) -> Option<f64> {
     let rest = &s[s.find(needle)? + needle.len()..];
@@ -96,12 +108,7 @@ fn explicit_light_plate_stops_naming_quantity_place_and_time_with_finite_outputs
     let mut sets = LIGHT_PLATE.to_vec();
     sets.push("coupling.scheme=explicit");
     let o = run_case("cases/fsi3.toml", &out, &sets);
-    let s = text(&o);
-    assert!(!o.status.success(), "the explicit run survived:\n{s}");
-    assert!(!s.contains("panicked"), "{s}");
-    let summary = read_summary(&out);
-    assert_eq!(summary["status"], "failed", "{summary}");
-    let error = summary["error"].as_str().unwrap_or_default().to_owned();
+    let (summary, error) = failed_with_diagnosis(&o, &out);
     // When: the window and the fluid's time, inside the run.
     let t_window = number_after(&error, "(t = ").unwrap_or(f64::NAN);
     let t_reached = summary["sim_time_s"].as_f64().unwrap();
@@ -189,23 +196,19 @@ fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
     // (docs/sweep.md, "Windows down to one fluid step"); with it, the run stops once the
     // 50-window median of ‖x̃ − x‖₂/‖x̃‖₂ has risen ten-fold past its lowest and above 3e-2,
     // measured at t = 0.1088 s (window 272), before any participant fails.
-    let out = scratch_dir("stab-staggering").join("run");
-    let o = run_case(
-        "cases/fsi2.toml",
-        &out,
-        &[
-            "run.end_time=0.2",
+    let one_step_explicit = |out: &Path, end: &str, extra: &[&str]| {
+        let mut sets = vec![
+            end,
             "run.output_interval=0.05",
             "coupling.scheme=explicit",
             "coupling.window=0.0004",
-        ],
-    );
-    let s = text(&o);
-    assert!(!o.status.success(), "the explicit run survived:\n{s}");
-    assert!(!s.contains("panicked"), "{s}");
-    let summary = read_summary(&out);
-    assert_eq!(summary["status"], "failed", "{summary}");
-    let error = summary["error"].as_str().unwrap_or_default().to_owned();
+        ];
+        sets.extend_from_slice(extra);
+        run_case("cases/fsi2.toml", out, &sets)
+    };
+    let out = scratch_dir("stab-staggering").join("run");
+    let o = one_step_explicit(&out, "run.end_time=0.2", &[]);
+    let (summary, error) = failed_with_diagnosis(&o, &out);
     assert!(
         error.contains("explicit coupling is unstable")
             && error.contains("over the last 50 windows")
@@ -228,17 +231,7 @@ fn explicit_one_step_windows_stop_when_the_staggering_residual_rises() {
     // The same run with the watch off passes that time (it is the watch that stopped it).
     let off = scratch_dir("stab-staggering-off").join("run");
     let end = format!("run.end_time={:.4}", t_window + 0.004);
-    let o = run_case(
-        "cases/fsi2.toml",
-        &off,
-        &[
-            &end,
-            "run.output_interval=0.05",
-            "coupling.scheme=explicit",
-            "coupling.window=0.0004",
-            "coupling.staggering_limit=0",
-        ],
-    );
+    let o = one_step_explicit(&off, &end, &["coupling.staggering_limit=0"]);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(read_summary(&off)["status"], "ok");
 }
