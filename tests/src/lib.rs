@@ -130,6 +130,27 @@ pub fn run_fsi_env(args: &[&str], env: &[(&str, &str)], limit: Duration) -> Outp
     }
 }
 
+/// The first line of `text` that contains every one of `needles`. Checks on a message use it
+/// rather than `text.contains`: a run's start and progress lines name the participants and the
+/// windows too, so a check on the whole output could not fail.
+pub fn line_with<'a>(text: &'a str, needles: &[&str]) -> Option<&'a str> {
+    text.lines().find(|l| needles.iter().all(|n| l.contains(n)))
+}
+
+/// The window a coupling error names: N in its "window N (t = " (the coupler's
+/// `CouplingError` messages), or `None` if the line names none.
+pub fn window_named(line: &str) -> Option<u64> {
+    line.match_indices("window ").find_map(|(i, m)| {
+        let rest = &line[i + m.len()..];
+        let digits = rest.len() - rest.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        if digits > 0 && rest[digits..].starts_with(" (t = ") {
+            rest[..digits].parse().ok()
+        } else {
+            None
+        }
+    })
+}
+
 /// Standard output and error of a command, joined, for messages and `contains` checks.
 pub fn text(out: &Output) -> String {
     format!(
@@ -191,4 +212,27 @@ pub fn processes_mentioning(needle: &str) -> Vec<(u32, String)> {
         }
     }
     found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{line_with, window_named};
+
+    #[test]
+    fn the_window_is_read_from_a_coupling_error_and_not_from_a_progress_line() {
+        let error = "Error: window 317 (t = 0.316000 s), iteration 1: participant `fluid-sph` \
+                     has exited: signal: 9 (SIGKILL)";
+        let progress =
+            "fsi: t = 0.9020 s / 15 s, window 902 (2 it, res 1.2e-6), mean 2.13 it/window";
+        assert_eq!(window_named(error), Some(317));
+        assert_eq!(window_named(progress), None);
+        assert_eq!(window_named("window (t = 1 s)"), None);
+        let out =
+            format!("fsi: running fsi2 (fluid-sph + solid-fem + coupler)\n{progress}\n{error}\n");
+        assert_eq!(
+            line_with(&out, &["participant `fluid-sph`", "has exited"]),
+            Some(error)
+        );
+        assert_eq!(line_with(&out, &["fluid-sph", "window 9"]), None);
+    }
 }

@@ -10,8 +10,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fsi_tests::{
-    fsi_exe, processes_mentioning, read_csv, read_summary, repo_root, run_fsi_env, scratch_dir,
-    text,
+    fsi_exe, line_with, processes_mentioning, read_csv, read_summary, repo_root, run_fsi_env,
+    scratch_dir, text, window_named,
 };
 
 const LIMIT: Duration = Duration::from_secs(300);
@@ -122,16 +122,19 @@ fn constant_relaxation_and_aitken_reach_the_same_interface_state() {
     let (_, pa) = read_csv(&a.join("probes.csv"));
     let (_, pc) = read_csv(&c.join("probes.csv"));
     assert_eq!(pa.len(), pc.len());
-    let scale = pa.iter().map(|r| r[2].abs()).fold(0.0, f64::max);
+    // The tip displacement (u_x, u_y)(A), columns 1 and 2, compared as a vector.
+    let scale = pa.iter().map(|r| r[1].hypot(r[2])).fold(0.0, f64::max);
     assert!(scale > 0.0, "the plate did not move");
     for (ra, rc) in pa.iter().zip(&pc) {
-        let d = (ra[2] - rc[2]).abs();
+        let d = (ra[1] - rc[1]).hypot(ra[2] - rc[2]);
         // Both converged to 1e-6 relative per window; allow the accumulation over 20 windows.
         assert!(
             d <= 1e-4 * scale,
-            "t = {}: u_y(A) {} vs {} (scale {scale:e})",
+            "t = {}: (u_x, u_y)(A) ({}, {}) vs ({}, {}) (scale {scale:e})",
             ra[0],
+            ra[1],
             ra[2],
+            rc[1],
             rc[2]
         );
     }
@@ -205,13 +208,18 @@ fn kill_participant_mid_run(victim: &str) {
     let o = child.wait_with_output().unwrap();
     let s = text(&o);
     assert!(!status.success(), "{s}");
+    // The error itself (one line) names the dead participant and the window it died in; the
+    // start and progress lines name both too, so the check is on that line alone.
+    let named = format!("participant `{victim}`");
+    let line = line_with(&s, &[&named, " (t = "])
+        .unwrap_or_else(|| panic!("no error line names {named} and a window:\n{s}"));
     assert!(
-        s.contains(victim),
-        "the message does not name {victim}:\n{s}"
+        line.contains("has exited") || line.contains("is dead"),
+        "the error does not say that {victim} died: {line}"
     );
     assert!(
-        s.contains("window"),
-        "the message does not name the window:\n{s}"
+        window_named(line).is_some_and(|w| w > 0),
+        "the error does not name the window: {line}"
     );
     assert_no_process_left(&out);
     // What was written stays readable.
@@ -253,10 +261,21 @@ fn two_runs_at_once_do_not_interfere() {
     let (oa, ob) = (ta.join().unwrap(), tb.join().unwrap());
     assert!(oa.status.success(), "{}", text(&oa));
     assert!(ob.status.success(), "{}", text(&ob));
-    // Same case, same thread count: the probes are bit-identical to the run made alone.
-    let p0 = std::fs::read_to_string(alone.join("probes.csv")).unwrap();
-    let p1 = std::fs::read_to_string(a.join("probes.csv")).unwrap();
-    assert_eq!(p0, p1);
+    // Same case, same thread count: the probes of each are bit-identical to a run made alone.
+    let alone3 = dir.join("alone-fsi3");
+    let o = run_case("cases/fsi3.toml", &alone3, &["run.end_time=0.002"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let probes = |d: &Path| std::fs::read_to_string(d.join("probes.csv")).unwrap();
+    assert_eq!(
+        probes(&alone),
+        probes(&a),
+        "FSI2 beside FSI3 differs from FSI2 alone"
+    );
+    assert_eq!(
+        probes(&alone3),
+        probes(&b),
+        "FSI3 beside FSI2 differs from FSI3 alone"
+    );
 }
 
 #[test]
@@ -286,8 +305,11 @@ fn a_participant_failing_at_start_up_is_a_clear_error() {
     );
     let s = text(&o);
     assert!(!o.status.success(), "{s}");
-    assert!(s.contains("has exited"), "{s}");
-    assert!(s.contains("fluid-sph") || s.contains("solid-fem"), "{s}");
+    assert!(
+        line_with(&s, &["participant `fluid-sph` has exited"]).is_some()
+            || line_with(&s, &["participant `solid-fem` has exited"]).is_some(),
+        "no error line names the participant that exited:\n{s}"
+    );
     assert_eq!(read_summary(&out)["status"], "failed");
 }
 
@@ -321,8 +343,10 @@ fn participants_that_disagree_on_the_case_are_refused() {
     );
     let s = text(&o);
     assert!(!o.status.success(), "{s}");
-    assert!(s.contains("solid-fem"), "{s}");
-    assert!(s.to_lowercase().contains("hash"), "{s}");
+    assert!(
+        line_with(&s, &["solid-fem", "case hash"]).is_some(),
+        "no error line names the solid and the case hash:\n{s}"
+    );
     assert_no_process_left(&out);
 }
 
@@ -341,8 +365,12 @@ fn strict_coupling_that_does_not_converge_within_the_cap_stops() {
     );
     let s = text(&o);
     assert!(!o.status.success(), "{s}");
-    assert!(s.contains("window"), "{s}");
-    assert!(s.contains("converge"), "{s}");
+    let line = line_with(
+        &s,
+        &["did not converge in 2 iterations", "(strict iteration cap)"],
+    )
+    .unwrap_or_else(|| panic!("no strict-cap error line:\n{s}"));
+    assert!(window_named(line).is_some(), "{line}");
     let summary = read_summary(&out);
     assert_eq!(summary["status"], "failed");
     // coupling.csv stays readable up to the failing window.
@@ -366,11 +394,12 @@ fn explicit_coupling_is_unstable_where_aitken_converges() {
     let o = run_case("cases/fsi3.toml", &e, &sets("coupling.scheme=explicit"));
     let s = text(&o);
     assert!(!o.status.success(), "the explicit run survived:\n{s}");
-    assert!(s.contains("window"), "{s}");
-    assert!(
-        s.contains("blow-up") || s.contains("diverged") || s.contains("not finite"),
-        "no diagnosis in:\n{s}"
-    );
+    let diagnosis = ["blow-up", "diverged", "not finite", "unstable"];
+    let line = s
+        .lines()
+        .find(|l| window_named(l).is_some() && diagnosis.iter().any(|d| l.contains(d)))
+        .unwrap_or_else(|| panic!("no error line with a window and a diagnosis in:\n{s}"));
+    eprintln!("explicit: {line}");
     assert_eq!(read_summary(&e)["status"], "failed");
     let a = dir.join("aitken");
     let o = run_case("cases/fsi3.toml", &a, &sets("coupling.scheme=aitken"));
