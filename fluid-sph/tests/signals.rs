@@ -139,6 +139,15 @@ fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
+/// The continued run `out` ends `ok` with the drag and the step count of `reference`, the
+/// same run made in one go.
+fn assert_summary_as_the_reference(out: &Path, reference: &Path) {
+    let (a, b) = (summary(out), summary(reference));
+    assert_eq!(a["status"], "ok", "{a}");
+    assert_eq!(a["drag"], b["drag"]);
+    assert_eq!(a["fluid"]["steps"], b["fluid"]["steps"]);
+}
+
 #[test]
 fn a_run_stopped_by_ctrl_c_continues_with_resume_to_the_uninterrupted_result() {
     let dir = scratch("resume");
@@ -183,10 +192,7 @@ fn a_run_stopped_by_ctrl_c_continues_with_resume_to_the_uninterrupted_result() {
         probes(&out) == probes(&reference),
         "the resumed probes.csv differs from the uninterrupted run's"
     );
-    let (a, b) = (summary(&out), summary(&reference));
-    assert_eq!(a["status"], "ok", "{a}");
-    assert_eq!(a["drag"], b["drag"]);
-    assert_eq!(a["fluid"]["steps"], b["fluid"]["steps"]);
+    assert_summary_as_the_reference(&out, &reference);
     let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
     assert!(
         log.contains(&format!("resume cfd2 at t = {t_stop}")),
@@ -263,10 +269,7 @@ fn a_finished_run_resumed_with_a_later_end_time_ends_as_a_run_made_to_that_time(
             "{f} of the extended run differs from the run made to 0.2 s"
         );
     }
-    let (a, b) = (summary(&out), summary(&reference));
-    assert_eq!(a["status"], "ok", "{a}");
-    assert_eq!(a["drag"], b["drag"]);
-    assert_eq!(a["fluid"]["steps"], b["fluid"]["steps"]);
+    assert_summary_as_the_reference(&out, &reference);
     let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
     // (the checkpoint is at the first step that reaches 0.1 s)
     assert!(
