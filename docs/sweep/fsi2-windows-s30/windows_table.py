@@ -2,7 +2,10 @@
 """The window-size table of docs/sweep.md ("FSI2: windows from one fluid step to 4 ms in the
 developed state", session 30) from the sweeps' sweep.csv files.
 
-usage: windows_table.py SWEEP_DIR... (each with a sweep.csv written by `fsi sweep`)
+usage: windows_table.py [--lift-from T] SWEEP_DIR... (each with a sweep.csv written by `fsi sweep`)
+
+--lift-from T: the lift column's start time [s] (default 14.1, FSI2's forks from t = 14 s;
+docs/sweep/fsi3-windows-s31/ uses 4.1 for FSI3's forks from t = 4 s).
 
 Fluid solves = the fork's fluid steps x mean iterations per window (each sub-iteration
 repeats the window's fluid steps). A failed point shows its status instead."""
@@ -11,8 +14,13 @@ import os
 import statistics
 import sys
 
+args = sys.argv[1:]
+lift_from = 14.1
+if args[:1] == ["--lift-from"]:
+    lift_from = float(args[1])
+    args = args[2:]
 rows = []
-for d in sys.argv[1:]:
+for d in args:
     for r in csv.DictReader(open(f"{d}/sweep.csv")):
         if r["kind"].startswith("fork"):
             r["dir"] = d
@@ -20,9 +28,9 @@ for d in sys.argv[1:]:
 
 
 def lift_sd(r):
-    """Standard deviation of the raw plate-and-cylinder lift [N/m] over t >= 14.1 s (probes.csv)."""
+    """Standard deviation of the raw plate-and-cylinder lift [N/m] over t >= lift_from (probes.csv)."""
     path = os.path.join(r["dir"], "points", r["name"], "probes.csv")
-    lift = [float(x["lift"]) for x in csv.DictReader(open(path)) if float(x["t"]) >= 14.1]
+    lift = [float(x["lift"]) for x in csv.DictReader(open(path)) if float(x["t"]) >= lift_from]
     return statistics.pstdev(lift) if len(lift) > 1 else float("nan")
 
 
@@ -36,7 +44,7 @@ def label(r):
 
 order = {"aitken": 0, "constant": 1, "explicit": 2}
 rows.sort(key=lambda r: (order.get(r["scheme"], 9), -float(r["omega"] or 0), float(r["window_s"])))
-print("| scheme | window [ms] | fluid steps (per window) | it/window mean (max) | fluid solves | u_y(A) amplitude / frequency error, last full period | lift sd from 14.1 s [N/m] | outcome |")
+print(f"| scheme | window [ms] | fluid steps (per window) | it/window mean (max) | fluid solves | u_y(A) amplitude / frequency error, last full period | lift sd from {lift_from:g} s [N/m] | outcome |")
 print("|---|---|---|---|---|---|---|---|")
 for r in rows:
     w = float(r["window_s"])
