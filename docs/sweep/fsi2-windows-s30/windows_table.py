@@ -11,6 +11,7 @@ Fluid solves = the fork's fluid steps x mean iterations per window (each sub-ite
 repeats the window's fluid steps). A failed point shows its status instead."""
 import csv
 import os
+import re
 import statistics
 import sys
 
@@ -32,6 +33,19 @@ def lift_sd(r):
     path = os.path.join(r["dir"], "points", r["name"], "probes.csv")
     lift = [float(x["lift"]) for x in csv.DictReader(open(path)) if float(x["t"]) >= lift_from]
     return statistics.pstdev(lift) if len(lift) > 1 else float("nan")
+
+
+def short_failure(r):
+    """`window N, iteration k: fluid blow-up at t = T s at (x, y) m` from a failed point's status;
+    the first 160 characters of its diagnosis where the status has another form."""
+    text = r["status"] + " " + r["diagnosis"]
+    head = re.search(r"window (\d+) \(t = [^)]*\), iteration (\d+)", text)
+    blow = re.search(r"fluid blow-up at t = ([0-9.]+) s", text)
+    where = re.search(r"at particle (\([^)]*\) m)", text)
+    if head and blow and where:
+        return (f"window {head.group(1)}, iteration {head.group(2)}: fluid blow-up at "
+                f"t = {blow.group(1)} s at {where.group(1)}")
+    return r["diagnosis"][:160]
 
 
 def label(r):
@@ -59,6 +73,11 @@ for r in rows:
         if r["staggering_residual"]:
             outcome += f"; staggering residual {float(r['staggering_residual']):.1e}"
     else:
-        it, solves, err = "", "", ""
-        outcome = r["status"].split(":")[0] + ": " + r["diagnosis"][:160]
-    print(f"| {label(r)} | {w * 1e3:g} | {per} | {it} | {solves} | {err} | {lift_sd(r):.0f} | {outcome} |")
+        # A failed point: its iterations up to the failure, and the failure in short.
+        done = int(r["windows"] or 0)
+        it = f"{float(r['it_mean']):.2f} ({r['it_max']}) over {done} windows" if done else "no window completed"
+        solves, err = "", ""
+        outcome = r["status"].split(":")[0] + ": " + short_failure(r)
+    sd = lift_sd(r)
+    sd = f"{sd:.0f}" if sd == sd else ""
+    print(f"| {label(r)} | {w * 1e3:g} | {per} | {it} | {solves} | {err} | {sd} | {outcome} |")
