@@ -60,7 +60,7 @@
 //! gravity = [0.0, 0.0]               # m/s^2 on the solid (default [0, 0])
 //! model = "fem"                      # "fem" (default) | "sph"
 //! analysis = "dynamic"               # "dynamic" (default) | "static"
-//! time_step = 0.005                  # s, standalone dynamic runs (default 0.005)
+//! time_step = 0.005                  # s, standalone step; in FSI the largest step per window (default 0.005)
 //! rho_inf = 1.0                      # generalized-alpha, 1 = Newmark average acceleration
 //! load_steps = 4                     # static load increments (default 4)
 //!

@@ -278,8 +278,9 @@ pub struct Solid {
     /// `"dynamic"`.
     #[serde(default)]
     pub analysis: Analysis,
-    /// `time_step`, s, default 0.005, > 0: time step of a standalone dynamic solid run (in FSI
-    /// the coupling window is used).
+    /// `time_step`, s, default 0.005, > 0: time step of a standalone dynamic solid run; in FSI
+    /// the largest step of the FEM plate, which cuts each coupling window into
+    /// ⌈window / time_step⌉ equal steps (one step per window for windows ≤ time_step).
     #[serde(default = "default_solid_time_step")]
     pub time_step: f64,
     /// `rho_inf`, default 1.0, in [0, 1]: spectral radius at infinity of the generalized-α

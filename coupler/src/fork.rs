@@ -9,8 +9,9 @@
 //!
 //! Only settings that do not change what the saved state *means* may differ from the parent's
 //! case.toml: `coupling.*` (scheme, window, tolerances, ω, predictor, cap), the solid's
-//! generalized-α spectral radius `solid.rho_inf` (the saved state u, v, a is the same for any
-//! ρ∞; only how the next steps damp high frequencies changes), the fluid's method knobs
+//! generalized-α spectral radius `solid.rho_inf` and its largest step `solid.time_step` (the
+//! saved state u, v, a is the same for any ρ∞ and Δt; only how the next steps damp high
+//! frequencies, and into how many steps a window is cut, change), the fluid's method knobs
 //! (`fluid.sound_speed`, `fluid.viscous_form`, `fluid.density_diffusion`, `fluid.shifting`,
 //! `fluid.shifting_at_walls`, `fluid.tensile_instability_control`, `fluid.cfl`: the saved particles mean the same flow under each;
 //! for another sound speed the density field is
@@ -31,6 +32,7 @@ use crate::fsi_run::{ForkStart, FsiRunError, fork_checkpoint};
 pub const FORKABLE: &[&str] = &[
     "coupling.",
     "solid.rho_inf",
+    "solid.time_step",
     "fluid.sound_speed",
     "fluid.viscous_form",
     "fluid.density_diffusion",
@@ -62,7 +64,7 @@ pub enum ForkError {
     /// A setting other than [`FORKABLE`] differs from the parent's.
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
-         may only change coupling.*, solid.rho_inf, fluid.sound_speed/viscous_form/\
+         may only change coupling.*, solid.rho_inf/time_step, fluid.sound_speed/viscous_form/\
          density_diffusion/shifting/shifting_at_walls/tensile_instability_control/cfl and \
          run.end_time/output_interval/probe_interval/checkpoint_interval \
          (the saved state depends on everything else); start a new run for another {key}"
@@ -188,6 +190,7 @@ mod tests {
             "coupling.window",
             "coupling.scheme",
             "solid.rho_inf",
+            "solid.time_step",
             "fluid.sound_speed",
             "fluid.shifting_at_walls",
             "fluid.tensile_instability_control",

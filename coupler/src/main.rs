@@ -77,7 +77,9 @@ struct RunArgs {
     /// `--set run.end_time=T` (the only key it takes) past the end time it was started with.
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["case", "out", "solid"])]
     resume: Option<PathBuf>,
-    /// Start a NEW run (--out) from RUN_DIR's last checkpoint with changed coupling.* or
+    /// Start a NEW run (--out) from RUN_DIR's last checkpoint with changed coupling.*,
+    /// solid.rho_inf/time_step, fluid method knobs (sound_speed, viscous_form,
+    /// density_diffusion, shifting, shifting_at_walls, tensile_instability_control, cfl) or
     /// run.end_time/output settings (the case: CASE, default RUN_DIR/case.toml, with --set).
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["resume", "solid"])]
     fork_from: Option<PathBuf>,

@@ -33,8 +33,9 @@ use serde_json::Value;
 /// Arguments of `fsi sweep`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
-    /// The case file (with --from: compared with RUN_DIR/case.toml; only coupling.* and run
-    /// end/output settings may differ).
+    /// The case file (with --from: compared with RUN_DIR/case.toml; only the keys a fork may
+    /// change may differ: coupling.*, the plate's integrator, the fluid's method knobs, run
+    /// end/output settings; see `fsi run --fork-from`).
     pub case: PathBuf,
     /// A grid axis `KEY=V1,V2,…` (repeatable; the points are the Cartesian product), e.g.
     /// `--grid coupling.window=0.0005,0.001,0.002`.
