@@ -64,10 +64,9 @@ pub enum ForkError {
     /// A setting other than [`FORKABLE`] differs from the parent's.
     #[error(
         "--fork-from {parent}: `{key}` is {old} in the parent's case.toml but {new} here; a fork \
-         may only change coupling.*, solid.rho_inf/time_step, fluid.sound_speed/viscous_form/\
-         density_diffusion/shifting/shifting_at_walls/tensile_instability_control/cfl and \
-         run.end_time/output_interval/probe_interval/checkpoint_interval \
-         (the saved state depends on everything else); start a new run for another {key}"
+         may only change {allowed} (the saved state depends on everything else); start a new \
+         run for another {key}",
+        allowed = forkable_keys()
     )]
     NotForkable {
         /// The parent run directory.
@@ -98,6 +97,18 @@ pub fn forkable(key: &str) -> bool {
             key == *k
         }
     })
+}
+
+/// [`FORKABLE`] as an error message lists it: `coupling.*, solid.rho_inf, …, description`.
+fn forkable_keys() -> String {
+    let keys: Vec<String> = FORKABLE
+        .iter()
+        .map(|k| match k.strip_suffix('.') {
+            Some(prefix) => format!("{prefix}.*"),
+            None => (*k).to_owned(),
+        })
+        .collect();
+    keys.join(", ")
 }
 
 /// The parent's case (its case.toml) and the changes of `case` against it; an error names the
@@ -182,6 +193,28 @@ mod tests {
         let keys: Vec<String> = case_changes(&a, &b).into_iter().map(|c| c.key).collect();
         assert_eq!(keys, ["coupling.window", "fluid.dx"]);
         assert!(case_changes(&a, &a).is_empty());
+    }
+
+    #[test]
+    fn the_refusal_lists_every_forkable_key() {
+        let e = ForkError::NotForkable {
+            parent: PathBuf::from("runs/p"),
+            key: "fluid.dx".into(),
+            old: "0.01".into(),
+            new: "0.005".into(),
+        }
+        .to_string();
+        assert!(
+            e.contains("may only change coupling.*, solid.rho_inf, "),
+            "{e}"
+        );
+        for k in FORKABLE.iter().filter(|k| !k.ends_with('.')) {
+            assert!(
+                e.contains(&format!(" {k},")) || e.contains(&format!(" {k} (")),
+                "{k}: {e}"
+            );
+        }
+        assert!(e.ends_with("start a new run for another fluid.dx"), "{e}");
     }
 
     #[test]
